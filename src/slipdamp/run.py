@@ -31,7 +31,7 @@ from .io import write_json, write_text
 from .model import Model, build_model
 from .provenance import provenance
 from .record import checkpoint, h5
-from .solver.explicit import ExplicitProblem, State, advance, initial_state, prepare
+from .solver import solver_module
 
 #: simulated samples of the first chunk; later chunks aim at CHUNK_WALL_S of wall time
 FIRST_CHUNK = 20
@@ -124,21 +124,20 @@ def run(
     too short for the band around f1, say) the reason is kept as
     ``analysis_error`` and the finished run stands.
     """
-    if cfg.solver.kind != "explicit":
-        raise InputError("solver.kind", f"{cfg.solver.kind!r} is not available yet; use 'explicit'")
     check_out_dir(out, resume, overwrite)
     t_start = time.perf_counter()
     out.mkdir(parents=True, exist_ok=True)
     chash = config_hash(cfg)
     model = build_model(cfg) if model is None else model
-    problem = prepare(cfg, model)
+    solver = solver_module(cfg.solver.kind)
+    problem = solver.prepare(cfg, model)
     res_path, ck_path = out / "results.h5", out / "checkpoint.npz"
 
     if resume and h5.is_complete(res_path):
         summary = _finish(cfg, model, problem, out, wall=0.0, integ=0.0, resumed=True)
         return _analyze(out, summary) if analyze else summary
     if resume:
-        state = checkpoint.load(ck_path, chash) if ck_path.exists() else None
+        state = checkpoint.load(ck_path, chash, solver.STATE) if ck_path.exists() else None
         if state is None:
             raise RunError(f"{ck_path}: no checkpoint to resume from; run again with --overwrite")
     else:
@@ -155,7 +154,7 @@ def run(
             "steps_per_sample": problem.steps_per_sample,
         }
         h5.create(res_path, problem, attrs, model.mesh.nodes[model.pairs.lower])
-        state = initial_state(model, problem)
+        state = solver.initial_state(model, problem)
         checkpoint.save(ck_path, state, chash)
 
     health = _Health()
@@ -165,10 +164,16 @@ def run(
     writer = h5.Writer(res_path, state.sample)
     integ = 0.0
     try:
-        integ = _integrate(cfg, problem, state, writer, health, ck_path, chash, progress)
+        integ = _integrate(solver, cfg, problem, state, writer, health, ck_path, chash, progress)
     finally:
         writer.close()
-    h5.mark_complete(res_path, {"energy_balance_error": health.error})
+    h5.mark_complete(
+        res_path,
+        {
+            "energy_balance_error": health.error,
+            "solver_details": json.dumps(solver.describe(problem, state)),
+        },
+    )
     ck_path.unlink(missing_ok=True)
     summary = _finish(cfg, model, problem, out, time.perf_counter() - t_start, integ, resume)
     return _analyze(out, summary) if analyze else summary
@@ -191,9 +196,7 @@ def _energy_matrix(path: Path) -> np.ndarray:
     return np.column_stack([d[f"energy/{e}"] for e in h5.ENERGY_NAMES])
 
 
-def _integrate(
-    cfg, problem: ExplicitProblem, state: State, writer, health, ck_path, chash, progress
-) -> float:
+def _integrate(solver, cfg, problem, state, writer, health, ck_path, chash, progress) -> float:
     """The chunk loop; returns the wall time spent in the kernel."""
     dur = (problem.n_samples - 1) / problem.sample_rate
     chunk = FIRST_CHUNK
@@ -205,7 +208,7 @@ def _integrate(
         while state.sample < problem.n_samples:
             t0 = time.perf_counter()
             s0 = state.sample
-            rec = advance(problem, state, chunk)
+            rec = solver.advance(problem, state, chunk)
             dt_wall = time.perf_counter() - t0
             integ += dt_wall
             writer.append(h5.split(problem, rec, s0))
@@ -241,13 +244,13 @@ def _integrate(
     return integ
 
 
-def rec_frequency(problem: ExplicitProblem, t: float) -> float:
+def rec_frequency(problem, t: float) -> float:
     from .excitation import instantaneous_frequency
 
     return float(instantaneous_frequency(t, problem.exc))
 
 
-def summarize(cfg: Config, model: Model, problem: ExplicitProblem, res_path: Path) -> dict:
+def summarize(cfg: Config, model: Model, problem, res_path: Path) -> dict:
     """The run's figures computed from its record (analysis fields stay null here)."""
     E = _energy_matrix(res_path)
     health = _Health()
@@ -260,7 +263,8 @@ def summarize(cfg: Config, model: Model, problem: ExplicitProblem, res_path: Pat
 
     f1 = solve_modes(model, 6, "stuck").by_label().get("B1")
     return {
-        "solver": "explicit",
+        "solver": cfg.solver.kind,
+        "solver_details": _solver_details(res_path),
         "version": __version__,
         "config_hash": config_hash(cfg),
         "provenance": provenance(),
@@ -289,6 +293,13 @@ def summarize(cfg: Config, model: Model, problem: ExplicitProblem, res_path: Pat
         "eta_n": None,
         "se_rms_1": None,
     }
+
+
+def _solver_details(res_path: Path) -> dict:
+    import h5py
+
+    with h5py.File(res_path, "r") as f:
+        return json.loads(f.attrs.get("solver_details", "{}"))
 
 
 def _finish(cfg, model, problem, out: Path, wall: float, integ: float, resumed: bool) -> dict:

@@ -132,6 +132,15 @@ class Solver(_Section):
     #: Rayleigh damping C = alpha M + beta K (off by default: the paper isolates friction)
     rayleigh_alpha_per_s: Annotated[float, Field(ge=0)] = 0.0
     rayleigh_beta_s: Annotated[float, Field(ge=0)] = 0.0
+    #: reduced solver: modes of the open interface kept up to this frequency;
+    #: default (None) 0.75 x the record's sample rate (3 x f_end at the default rate)
+    mode_cutoff_hz: PositiveFloat | None = None
+    #: reduced solver: time steps per recorded sample (dt = 1 / (fs x this));
+    #: 16 (3.125 us at 20 kHz) from the convergence study in docs/reduced.md
+    reduced_steps_per_sample: Annotated[int, Field(ge=1, le=1000)] = 16
+    #: reduced solver: Newton stops when max |r| < this x contact elastic slip
+    newton_tolerance: Annotated[float, Field(gt=0, le=1)] = 1.0e-4
+    newton_max_iterations: Annotated[int, Field(ge=1, le=1000)] = 50
 
 
 class Output(_Section):

@@ -32,6 +32,96 @@ import numpy as np
 OPEN, STICK, SLIP = 0, 1, 2
 
 
+@numba.njit(cache=True, inline="always")
+def pair_law(gn, gt1, gt2, ge1, ge2, gtp1, gtp2, speed, eps_n, eps_t_max, law):
+    """The law of one pair in its local frame (see the module docstring).
+
+    Inputs: normal gap ``gn`` and tangential relative displacement (gt1, gt2)
+    (m) now; elastic slip (ge1, ge2) and (gtp1, gtp2) of the previous
+    increment (m); relative tangential speed (m/s); eps_N, eps_T_max (Pa/m).
+    Returns (p_N, tau_1, tau_2, g_e1, g_e2, state, capped, w) with w the
+    frictional work per unit area of the increment (J/m^2, > 0 only in slip).
+    """
+    gamma, mu_s, mu_d, decay = law[0], law[1], law[2], law[3]
+    if gn >= 0.0:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, OPEN, 0, 0.0
+    e1 = ge1 + gt1 - gtp1
+    e2 = ge2 + gt2 - gtp2
+    pn = -eps_n * gn
+    mu = mu_d + (mu_s - mu_d) * math.exp(-decay * speed)
+    limit = mu * pn
+    if limit <= 0.0:  # frictionless contact: free sliding, nothing stored
+        return pn, 0.0, 0.0, 0.0, 0.0, SLIP, 0, 0.0
+    kt = limit / gamma
+    capped = 0
+    if kt > eps_t_max:
+        kt = eps_t_max
+        capped = 1
+    s1 = kt * e1
+    s2 = kt * e2
+    norm = math.sqrt(s1 * s1 + s2 * s2)
+    if norm <= limit:
+        return pn, s1, s2, e1, e2, STICK, capped, 0.0
+    s1 *= limit / norm
+    s2 *= limit / norm
+    g1 = s1 / kt
+    g2 = s2 / kt
+    return pn, s1, s2, g1, g2, SLIP, capped, s1 * (e1 - g1) + s2 * (e2 - g2)
+
+
+@numba.njit(cache=True, inline="always")
+def pair_tangent(gn, gt1, gt2, ge1, ge2, gtp1, gtp2, speed, eps_n, eps_t_max, law, out):
+    """Derivatives of (p_N, tau_1, tau_2) of :func:`pair_law` by (g_N, g_T1, g_T2).
+
+    ``out`` (3, 3) receives d(p_N, tau_1, tau_2) / d(g_N, g_T1, g_T2) (Pa/m),
+    the consistent tangent of the return mapping:
+
+    * open: 0;  p_N = -eps_N g_N: dp_N/dg_N = -eps_N;
+    * stick: tau = k_T e with k_T = mu p_N / gamma (or eps_T_max when capped):
+      dtau/de = k_T I, dtau/dg_N = -(mu eps_N / gamma) e when not capped;
+    * slip: tau = mu p_N e / |e|: dtau/de = (mu p_N / |e|)(I - e e^T / |e|^2),
+      dtau/dg_N = -mu eps_N e / |e|.
+
+    mu(|v_T|) is taken at the previous increment's speed (not differentiated).
+    """
+    gamma, mu_s, mu_d, decay = law[0], law[1], law[2], law[3]
+    for i in range(3):
+        for j in range(3):
+            out[i, j] = 0.0
+    if gn >= 0.0:
+        return
+    out[0, 0] = -eps_n
+    e1 = ge1 + gt1 - gtp1
+    e2 = ge2 + gt2 - gtp2
+    pn = -eps_n * gn
+    mu = mu_d + (mu_s - mu_d) * math.exp(-decay * speed)
+    limit = mu * pn
+    if limit <= 0.0:
+        return
+    kt = limit / gamma
+    dkt = -mu * eps_n / gamma
+    if kt > eps_t_max:
+        kt = eps_t_max
+        dkt = 0.0
+    norm = kt * math.sqrt(e1 * e1 + e2 * e2)
+    if norm <= limit:
+        out[1, 0] = dkt * e1
+        out[2, 0] = dkt * e2
+        out[1, 1] = kt
+        out[2, 2] = kt
+        return
+    r = math.sqrt(e1 * e1 + e2 * e2)
+    n1 = e1 / r
+    n2 = e2 / r
+    c = limit / r
+    out[1, 0] = -mu * eps_n * n1
+    out[2, 0] = -mu * eps_n * n2
+    out[1, 1] = c * (1.0 - n1 * n1)
+    out[1, 2] = -c * n1 * n2
+    out[2, 1] = -c * n1 * n2
+    out[2, 2] = c * (1.0 - n2 * n2)
+
+
 @numba.njit(cache=True)
 def contact_step(
     u,
@@ -65,7 +155,6 @@ def contact_step(
     ``state`` OPEN/STICK/SLIP, ``dissipation`` (n,) frictional work of this
     step (J).  Returns the number of pairs whose stick stiffness was capped.
     """
-    gamma, mu_s, mu_d, decay = law[0], law[1], law[2], law[3]
     n_pairs = lower.shape[0]
     for p in range(n_pairs):
         a = 3 * lower[p]
@@ -90,59 +179,37 @@ def contact_step(
             gt2 += d * t2[p, c]
             vt1 += dv * t1[p, c]
             vt2 += dv * t2[p, c]
-        e1 = g_e[p, 0] + gt1 - g_t_prev[p, 0]
-        e2 = g_e[p, 1] + gt2 - g_t_prev[p, 1]
+        pn, s1, s2, e1, e2, st, cap, w = pair_law(
+            gn,
+            gt1,
+            gt2,
+            g_e[p, 0],
+            g_e[p, 1],
+            g_t_prev[p, 0],
+            g_t_prev[p, 1],
+            math.sqrt(vt1 * vt1 + vt2 * vt2),
+            eps_n[p],
+            eps_t_max[p],
+            law,
+        )
+        capped += cap
         g_t_prev[p, 0] = gt1
         g_t_prev[p, 1] = gt2
         g_t[p, 0] = gt1
         g_t[p, 1] = gt2
         g_n[p] = gn
-        dissipation[p] = 0.0
-        if gn >= 0.0:
-            p_n[p] = 0.0
-            tau[p, 0] = 0.0
-            tau[p, 1] = 0.0
-            g_e[p, 0] = 0.0
-            g_e[p, 1] = 0.0
-            state[p] = OPEN
-            continue
-        pn = -eps_n[p] * gn
         p_n[p] = pn
-        speed = math.sqrt(vt1 * vt1 + vt2 * vt2)
-        mu = mu_d + (mu_s - mu_d) * math.exp(-decay * speed)
-        limit = mu * pn
-        if limit <= 0.0:  # frictionless contact: free sliding, nothing stored
-            tau[p, 0] = 0.0
-            tau[p, 1] = 0.0
-            g_e[p, 0] = 0.0
-            g_e[p, 1] = 0.0
-            state[p] = SLIP
-        else:
-            kt = limit / gamma
-            if kt > eps_t_max[p]:
-                kt = eps_t_max[p]
-                capped += 1
-            s1 = kt * e1
-            s2 = kt * e2
-            norm = math.sqrt(s1 * s1 + s2 * s2)
-            if norm <= limit:
-                tau[p, 0] = s1
-                tau[p, 1] = s2
-                g_e[p, 0] = e1
-                g_e[p, 1] = e2
-                state[p] = STICK
-            else:
-                s1 *= limit / norm
-                s2 *= limit / norm
-                tau[p, 0] = s1
-                tau[p, 1] = s2
-                g_e[p, 0] = s1 / kt
-                g_e[p, 1] = s2 / kt
-                dissipation[p] = area[p] * (s1 * (e1 - g_e[p, 0]) + s2 * (e2 - g_e[p, 1]))
-                state[p] = SLIP
+        tau[p, 0] = s1
+        tau[p, 1] = s2
+        g_e[p, 0] = e1
+        g_e[p, 1] = e2
+        state[p] = st
+        dissipation[p] = area[p] * w
+        if st == OPEN:
+            continue
         A = area[p]
         for c in range(3):
-            fc = A * (pn * normal[p, c] - tau[p, 0] * t1[p, c] - tau[p, 1] * t2[p, c])
+            fc = A * (pn * normal[p, c] - s1 * t1[p, c] - s2 * t2[p, c])
             f[b + c] += fc
             f[a + c] -= fc
     return capped

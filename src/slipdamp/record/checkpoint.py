@@ -1,7 +1,7 @@
 """Checkpoints: the full solver state at a sample boundary, written atomically.
 
 A checkpoint is an ``.npz`` of the arrays of :class:`~slipdamp.solver.explicit.State`
-plus the config hash of the run; it is written to a temporary file and renamed,
+(or of the reduced solver's state) plus the config hash of the run; it is written to a temporary file and renamed,
 so DIR/checkpoint.npz is always either the previous or the new complete state.
 """
 
@@ -17,18 +17,18 @@ from ..io import atomic_path
 from ..solver.explicit import State
 
 
-def save(path: Path, state: State, config_hash: str) -> None:
+def save(path: Path, state, config_hash: str) -> None:
     with atomic_path(path) as tmp:
         with open(tmp, "wb") as fh:
             np.savez(fh, config_hash=np.array(config_hash), **state.arrays())
 
 
-def load(path: Path, config_hash: str) -> State:
+def load(path: Path, config_hash: str, state_type=State):
     """Read a checkpoint; refuse one of another config or one that is damaged."""
     try:
         with np.load(path) as d:
             found = str(d["config_hash"])
-            state = State.from_arrays(d)
+            state = state_type.from_arrays(d)
     except (OSError, ValueError, KeyError, zipfile.BadZipFile, EOFError) as exc:
         raise RunError(
             f"{path}: checkpoint unreadable ({exc}); run again with --overwrite"

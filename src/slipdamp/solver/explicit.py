@@ -105,6 +105,15 @@ class State:
         return State(**kw)
 
 
+#: the state type of this solver (checkpoints)
+STATE = State
+
+
+def describe(problem: ExplicitProblem, state: State) -> dict:
+    """Solver-specific figures for the summary (the stability figures are top-level)."""
+    return {}
+
+
 def block_table(K: sp.csr_matrix) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """K as 3 x 3 block rows: (indptr, column indices, block ids, table of distinct blocks).
 

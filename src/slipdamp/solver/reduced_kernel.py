@@ -1,0 +1,667 @@
+"""The compiled time loop of the reduced-order solver (solver/reduced.py).
+
+Step n -> n+1 (dt), Newmark average acceleration on every kept mode i::
+
+    q*      = q_n + dt q'_n + dt^2/4 q''_n
+    r_i     = c_i (q'_n + dt/2 q''_n) + omega_i^2 q*_i
+    q''_n+1 = s_i (p_i - r_i),     s_i = 1 / (1 + c_i dt/2 + omega_i^2 dt^2/4)
+    q_n+1   = q* + dt^2/4 q''_n+1 = q_hat + h_i p_i,   h_i = s_i dt^2 / 4
+    q'_n+1  = q'_n + dt/2 (q''_n + q''_n+1),           p = Phi_P^T phi_n+1
+
+and the outputs y_n+1 = y_hat + D_Y[:, pairs] lambda.  The pair forces solve
+the interface equation (3 unknowns per pair, relative displacement g)::
+
+    r(g) = g - g_hat - W lambda(g) = 0,      W = D_Y[pairs, pairs]
+
+by Newton with the consistent tangent of the contact law
+(contact/law.py: pair_tangent).  Open pairs have lambda = 0 and a zero
+tangent, so each iteration factorises only the block of the closed pairs
+J_CC = I - W_CC D_C; the open rows follow from the linearisation.  The
+iteration stops when max |r| < newton_tol (m) with the law evaluated at
+the iterate; steps that reach newton_max_iter are counted, not hidden.
+
+Energies (J) at step n, exact for the linear part under the trapezoidal rule::
+
+    KE = 1/2 sum q'^2          SE = 1/2 sum omega^2 q^2 + 1/2 phi^T R_f phi
+    W_ext, FDE, normal work, stick loss: trapezoid sums as in solver/kernel.py
+    E_visc = sum_j sum_i c_i 1/2 (q'_i,j + q'_i,j-1)(q_i,j - q_i,j-1)
+
+so W_ext = KE + SE + penalty + FDE + E_visc + stick loss up to the
+open/close error of the contact law and the Newton tolerance.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from ..contact.law import OPEN, SLIP, STICK, pair_law, pair_tangent
+from ..excitation.signals import force
+
+OK, NOT_FINITE = 0, 1
+
+
+@numba.njit(cache=True)
+def _evaluate(g, g_e, c_prev, speed, area, eps_n, eps_t_max, law, lam, D, loc, st):
+    """Contact law of every pair at local relative displacements ``g``.
+
+    ``g`` holds (g_N, g_T1, g_T2) per pair (pair frames n, t1, t2); lam
+    receives the pair forces on the upper twin in the same frames,
+    (A p_N, -A tau_1, -A tau_2), and D (n, 3, 3) their derivatives by g
+    (closed pairs only).  loc (n, 10): g_N, g_T1, g_T2, p_N, tau_1, tau_2,
+    g_e1, g_e2, frictional work per area, capped.  Returns the closed count.
+    """
+    n = area.shape[0]
+    T = np.empty((3, 3))
+    closed = 0
+    for p in range(n):
+        gn = g[3 * p]
+        gt1 = g[3 * p + 1]
+        gt2 = g[3 * p + 2]
+        pn, s1, s2, e1, e2, state, cap, w = pair_law(
+            gn,
+            gt1,
+            gt2,
+            g_e[p, 0],
+            g_e[p, 1],
+            c_prev[p, 1],
+            c_prev[p, 2],
+            speed[p],
+            eps_n[p],
+            eps_t_max[p],
+            law,
+        )
+        loc[p, 0] = gn
+        loc[p, 1] = gt1
+        loc[p, 2] = gt2
+        loc[p, 3] = pn
+        loc[p, 4] = s1
+        loc[p, 5] = s2
+        loc[p, 6] = e1
+        loc[p, 7] = e2
+        loc[p, 8] = w
+        loc[p, 9] = cap
+        st[p] = state
+        A = area[p]
+        lam[3 * p] = A * pn
+        lam[3 * p + 1] = -A * s1
+        lam[3 * p + 2] = -A * s2
+        if state == OPEN:
+            continue
+        closed += 1
+        pair_tangent(
+            gn,
+            gt1,
+            gt2,
+            g_e[p, 0],
+            g_e[p, 1],
+            c_prev[p, 1],
+            c_prev[p, 2],
+            speed[p],
+            eps_n[p],
+            eps_t_max[p],
+            law,
+            T,
+        )
+        for j in range(3):
+            D[p, 0, j] = A * T[0, j]
+            D[p, 1, j] = -A * T[1, j]
+            D[p, 2, j] = -A * T[2, j]
+    return closed
+
+
+@numba.njit(cache=True)
+def _residual(W, g_hat, g, lam, st, idx, r):
+    """r = g - g_hat - W lambda on the rows that matter: all three of a closed pair,
+    the normal one of an open pair (its tangential rows do not enter the law).
+
+    W is symmetric, so W lambda is summed over the rows of the closed pairs
+    (contiguous in memory).  Returns (max |r|, |r|^2, closed count); ``idx``
+    lists the closed pairs.
+    """
+    n = st.shape[0]
+    m = g.shape[0]
+    c = 0
+    for p in range(n):
+        if st[p] != OPEN:
+            idx[c] = p
+            c += 1
+    for i in range(m):
+        r[i] = g[i] - g_hat[i]
+    for k in range(c):
+        q = 3 * idx[k]
+        for j in range(3):
+            f = lam[q + j]
+            for i in range(m):
+                r[i] -= W[q + j, i] * f
+    res = 0.0
+    r2 = 0.0
+    for p in range(n):
+        if st[p] == OPEN:
+            r[3 * p + 1] = 0.0
+            r[3 * p + 2] = 0.0
+        for i in range(3 * p, 3 * p + 3):
+            v = r[i]
+            r2 += v * v
+            if abs(v) > res:
+                res = abs(v)
+    return res, r2, c
+
+
+@numba.njit(cache=True)
+def _lu_solve(J, b, nc, piv):
+    """Solve J[:nc, :nc] x = b[:nc] in place (Gaussian elimination, partial pivoting).
+
+    The closed-pair blocks are small (3 unknowns per pair), so an in-place
+    elimination on preallocated buffers beats a LAPACK call with its copies.
+    """
+    for k in range(nc):
+        big = abs(J[k, k])
+        piv_k = k
+        for i in range(k + 1, nc):
+            if abs(J[i, k]) > big:
+                big = abs(J[i, k])
+                piv_k = i
+        piv[k] = piv_k
+        if piv_k != k:
+            for j in range(nc):
+                tmp = J[k, j]
+                J[k, j] = J[piv_k, j]
+                J[piv_k, j] = tmp
+            tmp = b[k]
+            b[k] = b[piv_k]
+            b[piv_k] = tmp
+        d = J[k, k]
+        for i in range(k + 1, nc):
+            f = J[i, k] / d
+            if f != 0.0:
+                for j in range(k + 1, nc):
+                    J[i, j] -= f * J[k, j]
+                b[i] -= f * b[k]
+    for k in range(nc - 1, -1, -1):
+        v = b[k]
+        for j in range(k + 1, nc):
+            v -= J[k, j] * b[j]
+        b[k] = v / J[k, k]
+
+
+@numba.njit(cache=True)
+def _newton(W, g_hat, g, lam, g_e, c_prev, speed, area, eps_n, eps_t_max, law,
+            tol, max_iter, D, loc, st, idx, stats, work, J):
+    """Solve g = g_hat + W lambda(g) from the initial guess in ``g``; return iterations.
+
+    Semismooth Newton with a backtracking line search on |r|^2 (the law has
+    kinks at opening and at the stick/slip limit, where a full step can
+    cycle): the step is halved until |r|^2 decreases (up to 12 times).
+    ``work`` (5, 3 n) and ``J`` (3 n, 3 n) are scratch buffers.
+    """
+    n = area.shape[0]
+    m = 3 * n
+    r = work[0]
+    dg = work[1]
+    g0 = work[2]
+    dl = work[3]
+    rhs = work[4]
+    piv = idx[n:]
+    _evaluate(g, g_e, c_prev, speed, area, eps_n, eps_t_max, law, lam, D, loc, st)
+    res, r2, closed = _residual(W, g_hat, g, lam, st, idx, r)
+    for it in range(max_iter):
+        if res < tol:
+            stats[0] += it
+            return it
+        # Newton direction: closed rows solve J_CC d_C = -r_C, J_CC = I - W_CC D_C;
+        # every row d = -r + W_.C D_C d_C (open pairs: the normal row only)
+        nc = 3 * closed
+        for i in range(m):
+            dg[i] = -r[i]
+        if nc > 0:
+            for a in range(closed):
+                pa = idx[a]
+                for i in range(3):
+                    row = 3 * pa + i
+                    rhs[3 * a + i] = -r[row]
+                    for b in range(closed):
+                        pb = idx[b]
+                        q = 3 * pb
+                        for j in range(3):
+                            v = W[row, q] * D[pb, 0, j] + W[row, q + 1] * D[pb, 1, j]
+                            v += W[row, q + 2] * D[pb, 2, j]
+                            J[3 * a + i, 3 * b + j] = (1.0 if (a == b and i == j) else 0.0) - v
+            _lu_solve(J, rhs, nc, piv)
+            stats[1] += 1
+            for a in range(closed):
+                pa = idx[a]
+                for i in range(3):
+                    v = 0.0
+                    for j in range(3):
+                        v += D[pa, i, j] * rhs[3 * a + j]
+                    dl[3 * pa + i] = v
+            for k in range(closed):
+                q = 3 * idx[k]
+                for j in range(3):
+                    f = dl[q + j]
+                    for i in range(m):
+                        dg[i] += W[q + j, i] * f
+            for p in range(n):
+                if st[p] == OPEN:
+                    dg[3 * p + 1] = 0.0
+                    dg[3 * p + 2] = 0.0
+        for i in range(m):
+            g0[i] = g[i]
+        alpha = 1.0
+        for ls in range(13):
+            for i in range(m):
+                g[i] = g0[i] + alpha * dg[i]
+            _evaluate(g, g_e, c_prev, speed, area, eps_n, eps_t_max, law, lam, D, loc, st)
+            res, r2_new, closed = _residual(W, g_hat, g, lam, st, idx, r)
+            if r2_new < (1.0 - 1e-4 * alpha) * r2 or ls == 12:
+                break
+            alpha *= 0.5
+        r2 = r2_new
+    stats[0] += max_iter
+    if res < tol:
+        return max_iter
+    stats[2] += 1
+    if res > stats[3]:
+        stats[3] = res
+    return max_iter
+
+
+@numba.njit(cache=True)
+def _commit(loc, st, y, area, g_e, c_prev, speed, pstate, dt, fde_pair, acc, counts):
+    """Accept the pair states of a converged step; book the contact work (see solver/kernel.py).
+
+    An open pair's relative displacement is taken from the outputs ``y`` (the
+    Newton iteration only tracks its normal gap)."""
+    for p in range(area.shape[0]):
+        if st[p] == OPEN:
+            loc[p, 0] = y[3 * p]
+            loc[p, 1] = y[3 * p + 1]
+            loc[p, 2] = y[3 * p + 2]
+        fn = area[p] * loc[p, 3]
+        f1 = area[p] * loc[p, 4]
+        f2 = area[p] * loc[p, 5]
+        e_el = 0.5 * (f1 * loc[p, 6] + f2 * loc[p, 7])
+        acc[10] -= 0.5 * (c_prev[p, 3] + fn) * (loc[p, 0] - c_prev[p, 0])
+        w_t = 0.5 * (c_prev[p, 4] + f1) * (loc[p, 1] - c_prev[p, 1]) + 0.5 * (
+            c_prev[p, 5] + f2
+        ) * (loc[p, 2] - c_prev[p, 2])
+        d_w = w_t - (e_el - c_prev[p, 6])
+        s = st[p]
+        if s == SLIP:
+            acc[2] += d_w
+            fde_pair[p] += d_w
+        else:
+            acc[11] += d_w
+        if s == OPEN:
+            counts[0] += 1
+        elif s == STICK:
+            counts[1] += 1
+        else:
+            counts[2] += 1
+        acc[3] += loc[p, 9]
+        d1 = loc[p, 1] - c_prev[p, 1]
+        d2 = loc[p, 2] - c_prev[p, 2]
+        speed[p] = math.sqrt(d1 * d1 + d2 * d2) / dt
+        g_e[p, 0] = loc[p, 6]
+        g_e[p, 1] = loc[p, 7]
+        c_prev[p, 0] = loc[p, 0]
+        c_prev[p, 1] = loc[p, 1]
+        c_prev[p, 2] = loc[p, 2]
+        c_prev[p, 3] = fn
+        c_prev[p, 4] = f1
+        c_prev[p, 5] = f2
+        c_prev[p, 6] = e_el
+        pstate[p] = s
+
+
+@numba.njit(cache=True)
+def static_solve(d_static, area, eps_n, eps_t_max, law, tol, max_iter,
+                 phi, y, g_e, c_prev, pstate):
+    """Static equilibrium y = D_static phi with the pair forces from the law (in place)."""
+    n = area.shape[0]
+    m = 3 * n
+    n_y = y.shape[0]
+    g_hat = np.zeros(m)
+    for i in range(m):
+        g_hat[i] = d_static[i, m] * phi[m] + d_static[i, m + 1] * phi[m + 1]
+    g = g_hat.copy()
+    lam = np.zeros(m)
+    D = np.zeros((n, 3, 3))
+    loc = np.zeros((n, 10))
+    st = np.zeros(n, dtype=np.int8)
+    idx = np.zeros(4 * n, dtype=np.int64)
+    stats = np.zeros(4)
+    speed = np.zeros(n)
+    W = np.ascontiguousarray(d_static[:m, :m])
+    _newton(W, g_hat, g, lam, g_e, c_prev, speed, area, eps_n, eps_t_max,
+            law, tol, max_iter, D, loc, st, idx, stats, np.zeros((5, m)), np.zeros((m, m)))
+    if stats[2] > 0:
+        return False
+    for i in range(m):
+        phi[i] = lam[i]
+    for i in range(n_y):
+        v = 0.0
+        for j in range(phi.shape[0]):
+            v += d_static[i, j] * phi[j]
+        y[i] = v
+    acc = np.zeros(12)
+    counts = np.zeros(3, dtype=np.int64)
+    fde = np.zeros(n)
+    _commit(loc, st, y, area, g_e, c_prev, speed, pstate, 1.0, fde, acc, counts)
+    return True
+
+
+@numba.njit(cache=True)
+def channels(area, phi, y, c_prev, v_out):
+    """Recorded signals at one step: F, u_out, v_out, g_T (2/pair), A tau (2/pair), p_N."""
+    n = area.shape[0]
+    x = np.empty(3 + 5 * n)
+    _channels(area, phi, y, c_prev, v_out, x)
+    return x
+
+
+@numba.njit(cache=True, inline="always")
+def _channels(area, phi, y, c_prev, v_out, x):
+    n = area.shape[0]
+    x[0] = phi[3 * n]
+    x[1] = y[3 * n + 2]
+    x[2] = v_out
+    for p in range(n):
+        x[3 + 2 * p] = c_prev[p, 1]
+        x[4 + 2 * p] = c_prev[p, 2]
+        x[3 + 2 * n + 2 * p] = c_prev[p, 4]
+        x[4 + 2 * n + 2 * p] = c_prev[p, 5]
+        x[3 + 4 * n + p] = c_prev[p, 3] / area[p]
+
+
+@numba.njit(cache=True)
+def penalty_energy_c(c_prev, area, eps_n):
+    """Energy in the penalty springs from the committed pair values (J)."""
+    e = 0.0
+    for p in range(area.shape[0]):
+        if c_prev[p, 3] > 0.0:
+            pn = c_prev[p, 3] / area[p]
+            e += 0.5 * c_prev[p, 3] * pn / eps_n[p] + c_prev[p, 6]
+    return e
+
+
+@numba.njit(cache=True)
+def _filter(x, sos, zi, y):
+    n_sec = sos.shape[0]
+    for ch in range(x.shape[0]):
+        s = x[ch]
+        for k in range(n_sec):
+            out = sos[k, 0] * s + zi[ch, k, 0]
+            zi[ch, k, 0] = sos[k, 1] * s - sos[k, 4] * out + zi[ch, k, 1]
+            zi[ch, k, 1] = sos[k, 2] * s - sos[k, 5] * out
+            if abs(zi[ch, k, 0]) < 1e-200:
+                zi[ch, k, 0] = 0.0
+            if abs(zi[ch, k, 1]) < 1e-200:
+                zi[ch, k, 1] = 0.0
+            s = out
+        y[ch] = s
+
+
+@numba.njit(cache=True)
+def _static_energy(r_y, phi, n_f):
+    """1/2 phi^T R_f phi over the non-zero forces (J)."""
+    e = 0.0
+    for i in range(n_f):
+        if phi[i] == 0.0:
+            continue
+        v = 0.0
+        for j in range(n_f):
+            if phi[j] != 0.0:
+                v += r_y[i, j] * phi[j]
+        e += 0.5 * phi[i] * v
+    return e
+
+
+@numba.njit(cache=True)
+def _midpoint(dt, t_mid, exc, q, qd, phi, pstate, omega2, cdamp, h, phi_y, d_y, W, m, n_m,
+              g_e, speed, c_prev, area, eps_n, eps_t_max, law, tol, max_iter,
+              qhat, r, y_new, g_hat, g, lam, dphi, D, loc, st, idx, stats, work, J, was):
+    """Predictor and interface solve of one step of length ``dt`` (nothing committed).
+
+    Leaves q_hat, r' (modes), y_new (outputs without pair forces), lam (pair
+    forces at the midpoint), st/loc (the law there); returns F(t_mid).
+    """
+    n = area.shape[0]
+    n_y = y_new.shape[0]
+    F = force(t_mid, exc)
+    for i in range(n_m):
+        r[i] = cdamp[i] * qd[i] + omega2[i] * (q[i] + 0.5 * dt * qd[i])
+        qhat[i] = q[i] + 0.5 * dt * qd[i] - h[i] * r[i]
+    for i in range(n_y):
+        v = d_y[i, m] * F + d_y[i, m + 1] * phi[m + 1]
+        for j in range(n_m):
+            v += phi_y[i, j] * qhat[j]
+        y_new[i] = v
+    if n == 0:
+        return F
+    n_was = 0
+    for p in range(n):
+        if pstate[p] != OPEN:
+            was[n_was] = p
+            n_was += 1
+    # initial guess: the pair forces extrapolated from the last two midpoints
+    for i in range(m):
+        g_hat[i] = y_new[i]
+        g[i] = y_new[i]
+    for kk in range(n_was):
+        q3 = 3 * was[kk]
+        for j in range(3):
+            f = phi[q3 + j] + dphi[q3 + j]
+            for i in range(m):
+                g[i] += W[q3 + j, i] * f
+    _newton(W, g_hat, g, lam, g_e, c_prev, speed, area, eps_n, eps_t_max, law,
+            tol, max_iter, D, loc, st, idx, stats, work, J)
+    return F
+
+
+@numba.njit(cache=True)
+def _accept(dt, F, q, qd, phi, y, omega2, cdamp, h, sv, phi_y, d_yT, m, n_m, qhat, r, y_new,
+            lam, dphi, st, now, pm, qmid, acc):
+    """Take the midpoint solution: forces, outputs, external work of the static part.
+
+    Returns the static parts (outputs minus modal parts) of u_load, f_0 . u, u_out.
+    """
+    n = st.shape[0]
+    n_y = y.shape[0]
+    n_now = 0
+    for p in range(n):
+        if st[p] != OPEN:
+            now[n_now] = p
+            n_now += 1
+    F_prev = phi[m]
+    for i in range(m):
+        dphi[i] = lam[i] - phi[i]
+        phi[i] = lam[i]
+    phi[m] = F
+    for i in range(n_y):
+        y[i] = y_new[i]
+    for i in range(n_m):
+        pm[i] = phi_y[m, i] * F + phi_y[m + 1, i] * phi[m + 1]
+    for kk in range(n_now):
+        q3 = 3 * now[kk]
+        for j in range(3):
+            f = phi[q3 + j]
+            for i in range(n_y):
+                y[i] += d_yT[q3 + j, i] * f
+            for i in range(n_m):
+                pm[i] += phi_y[q3 + j, i] * f
+    s_load = y[m]
+    s_f0 = y[m + 1]
+    s_out = y[m + 2]
+    for i in range(n_m):
+        qmid[i] = qhat[i] + h[i] * pm[i]
+        s_load -= phi_y[m, i] * qmid[i]
+        s_f0 -= phi_y[m + 1, i] * qmid[i]
+        s_out -= phi_y[m + 2, i] * qmid[i]
+    acc[9] += 0.5 * (F_prev + F) * (s_load - acc[5]) + phi[m + 1] * (s_f0 - acc[7])
+    return s_load, s_f0, s_out
+
+
+@numba.njit(cache=True)
+def _modes_to_end(dt, q, qd, phi, omega2, cdamp, sv, phi_y, m, n_m, pm, qmid, r, acc):
+    """q_n+1 = 2 q_mid - q_n, q'_n+1 = 2 q'_mid - q'_n; modal external and viscous work."""
+    for i in range(n_m):
+        a_mid = sv[i] * (pm[i] - r[i])
+        v_mid = qd[i] + 0.5 * dt * a_mid
+        dq = 2.0 * (qmid[i] - q[i])
+        acc[1] += cdamp[i] * v_mid * dq
+        acc[0] += (phi_y[m, i] * phi[m] + phi_y[m + 1, i] * phi[m + 1]) * dq
+        q[i] += dq
+        qd[i] = 2.0 * v_mid - qd[i]
+
+
+@numba.njit(cache=True)
+def run_chunk(
+    n_samples,
+    steps_per_sample,
+    dt,
+    step0,
+    exc,
+    omega2,
+    cdamp,
+    phi_y,
+    r_y,
+    h,
+    sv,
+    d_y,
+    area,
+    eps_n,
+    eps_t_max,
+    law,
+    tol,
+    max_iter,
+    sos,
+    # state (in/out)
+    q,
+    qd,
+    phi,
+    y,
+    g_e,
+    speed,
+    c_prev,
+    pstate,
+    fde_pair,
+    zi,
+    acc,
+    stats,
+    # records (out)
+    rec_filtered,
+    rec_energy,
+    rec_state,
+    rec_fde_pair,
+    rec_counts,
+):
+    """Advance ``n_samples`` output samples; return (status, samples done).
+
+    A step solves the interface at its midpoint (implicit midpoint rule).
+
+    State: q, q' at the step t_n; phi, y and the pair history at the last
+    midpoint.  ``acc``: [modal external work to t_n, E_visc to t_n, FDE,
+    capped pair-steps, -, static parts of
+    u_load, u_out and f_0 . u at the last midpoint, -, static external work
+    to the last midpoint, normal work, stick loss].  The record at t_n:
+    modal parts exact, static and contact parts (and their work sums) the
+    mean of the midpoints on either side of t_n.
+    """
+    n = area.shape[0]
+    m = 3 * n
+    n_f = m + 2
+    n_y = n_f + 1
+    n_m = q.shape[0]
+    W = np.ascontiguousarray(d_y[:m, :m])
+    d_yT = np.ascontiguousarray(d_y.T)  # columns of D_Y as contiguous rows
+    pm = np.zeros(n_m)
+    g_hat = np.zeros(m)
+    g = np.zeros(m)
+    lam = np.zeros(m)
+    D = np.zeros((n, 3, 3))
+    loc = np.zeros((n, 10))
+    st = np.zeros(n, dtype=np.int8)
+    idx = np.zeros(max(4 * n, 1), dtype=np.int64)
+    work = np.zeros((5, m))
+    J = np.zeros((m, m))
+    was = np.zeros(max(n, 1), dtype=np.int64)
+    now = np.zeros(max(n, 1), dtype=np.int64)
+    dphi = np.zeros(m)
+    qhat = np.zeros(n_m)
+    qmid = np.zeros(n_m)
+    r = np.zeros(n_m)
+    y_new = np.zeros(n_y)
+    x = np.zeros(rec_filtered.shape[1])
+    x_old = np.zeros(rec_filtered.shape[1])
+    yf = np.zeros(rec_filtered.shape[1])
+    counts = np.zeros(3, dtype=np.int64)
+    step = step0
+    for s in range(n_samples):
+        counts[:] = 0
+        for k in range(steps_per_sample):
+            t_n = step * dt
+            # values at the last midpoint, for the record at t_n
+            e_s_old = _static_energy(r_y, phi, n_f)
+            pen_old = penalty_energy_c(c_prev, area, eps_n)
+            fde_old = acc[2]
+            nw_old = acc[10]
+            stick_old = acc[11]
+            w_static_old = acc[9]
+            s_out_old = acc[6]
+            _channels(area, phi, y, c_prev, 0.0, x_old)
+            F = _midpoint(dt, t_n + 0.5 * dt, exc, q, qd, phi, pstate, omega2, cdamp, h, phi_y,
+                          d_y, W, m, n_m, g_e, speed, c_prev, area, eps_n, eps_t_max, law, tol,
+                          max_iter, qhat, r, y_new, g_hat, g, lam, dphi, D, loc, st, idx, stats,
+                          work, J, was)
+            s_load, s_f0, s_out = _accept(
+                dt, F, q, qd, phi, y, omega2, cdamp, h, sv, phi_y, d_yT, m, n_m, qhat, r,
+                y_new, lam, dphi, st, now, pm, qmid, acc,
+            )
+            if n > 0:
+                _commit(loc, st, y, area, g_e, c_prev, speed, pstate, dt, fde_pair, acc, counts)
+            # ---- the record at t_n
+            _channels(area, phi, y, c_prev, 0.0, x)
+            for i in range(3, x.shape[0]):
+                x[i] = 0.5 * (x[i] + x_old[i])
+            u_mod = 0.0
+            v_mod = 0.0
+            for i in range(n_m):
+                u_mod += phi_y[m + 2, i] * q[i]
+                v_mod += phi_y[m + 2, i] * qd[i]
+            x[0] = force(t_n, exc)
+            x[1] = u_mod + 0.5 * (s_out + s_out_old)
+            x[2] = v_mod + (s_out - s_out_old) / dt
+            _filter(x, sos, zi, yf)
+            if k == 0:
+                ke = 0.0
+                se = 0.0
+                for i in range(n_m):
+                    ke += 0.5 * qd[i] * qd[i]
+                    se += 0.5 * omega2[i] * q[i] * q[i]
+                se += 0.5 * (e_s_old + _static_energy(r_y, phi, n_f))
+                rec_filtered[s, :] = yf
+                rec_energy[s, 0] = ke
+                rec_energy[s, 1] = se
+                rec_energy[s, 2] = 0.5 * (pen_old + penalty_energy_c(c_prev, area, eps_n))
+                rec_energy[s, 3] = 0.5 * (fde_old + acc[2])
+                rec_energy[s, 4] = acc[0] + 0.5 * (w_static_old + acc[9])
+                rec_energy[s, 5] = acc[1]
+                rec_energy[s, 6] = 0.5 * (nw_old + acc[10])
+                rec_energy[s, 7] = 0.5 * (stick_old + acc[11])
+                rec_state[s, :] = pstate
+                rec_fde_pair[s, :] = fde_pair
+                if not (np.isfinite(ke + se) and np.isfinite(acc[0])):
+                    return NOT_FINITE, s
+            acc[5] = s_load
+            acc[6] = s_out
+            acc[7] = s_f0
+            _modes_to_end(dt, q, qd, phi, omega2, cdamp, sv, phi_y, m, n_m, pm, qmid, r, acc)
+            step += 1
+        rec_counts[s, 0] = counts[0]
+        rec_counts[s, 1] = counts[1]
+        rec_counts[s, 2] = counts[2]
+    return OK, n_samples
