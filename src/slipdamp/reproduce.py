@@ -40,12 +40,12 @@ def reproduce(
     studies: tuple[str, ...] = ORDER,
 ) -> dict:
     """Run the main job into ``out``; return the index written to DIR/reproduce.json."""
-    if solver != "explicit":
-        raise InputError("--solver", f"{solver!r} is not available yet; use 'explicit'")
     t0 = time.perf_counter()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    specs = {n: study_from_dict(builtin_study(n, quick=quick), name=n) for n in studies}
+    specs = {
+        n: study_from_dict(builtin_study(n, quick=quick, solver=solver), name=n) for n in studies
+    }
 
     # every distinct case once, in one pool
     pool: dict[str, CaseSpec] = {}

@@ -121,6 +121,7 @@ class ReducedState:
     speed: np.ndarray  # |v_T| of the last increment (m/s)
     c_prev: np.ndarray  # g_N, g_T1, g_T2, A p_N, A tau_1, A tau_2, A tau . g_e / 2
     pstate: np.ndarray
+    dphi: np.ndarray  # change of the pair forces between the last two midpoints
     fde_pair: np.ndarray
     zi: np.ndarray
     acc: np.ndarray
@@ -280,6 +281,7 @@ def initial_state(model: Model, p: ReducedProblem) -> ReducedState:
         speed=np.zeros(n),
         c_prev=np.zeros((n, 7)),
         pstate=np.zeros(n, dtype=np.int8),
+        dphi=np.zeros(3 * n),
         fde_pair=np.zeros(n),
         zi=np.zeros((p.n_channels, p.sos.shape[0], 2)),
         acc=np.zeros(12),
@@ -352,6 +354,7 @@ def advance(problem: ReducedProblem, state: ReducedState, n_samples: int) -> Rec
         state.speed,
         state.c_prev,
         state.pstate,
+        state.dphi,
         state.fde_pair,
         state.zi,
         state.acc,

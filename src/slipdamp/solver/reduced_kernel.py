@@ -548,6 +548,7 @@ def run_chunk(
     speed,
     c_prev,
     pstate,
+    dphi,
     fde_pair,
     zi,
     acc,
@@ -564,7 +565,7 @@ def run_chunk(
     A step solves the interface at its midpoint (implicit midpoint rule).
 
     State: q, q' at the step t_n; phi, y and the pair history at the last
-    midpoint.  ``acc``: [modal external work to t_n, E_visc to t_n, FDE,
+    midpoint; dphi the change of the pair forces between the last two midpoints.  ``acc``: [modal external work to t_n, E_visc to t_n, FDE,
     capped pair-steps, -, static parts of
     u_load, u_out and f_0 . u at the last midpoint, -, static external work
     to the last midpoint, normal work, stick loss].  The record at t_n:
@@ -590,7 +591,6 @@ def run_chunk(
     J = np.zeros((m, m))
     was = np.zeros(max(n, 1), dtype=np.int64)
     now = np.zeros(max(n, 1), dtype=np.int64)
-    dphi = np.zeros(m)
     qhat = np.zeros(n_m)
     qmid = np.zeros(n_m)
     r = np.zeros(n_m)
@@ -605,8 +605,9 @@ def run_chunk(
         for k in range(steps_per_sample):
             t_n = step * dt
             # values at the last midpoint, for the record at t_n
-            e_s_old = _static_energy(r_y, phi, n_f)
-            pen_old = penalty_energy_c(c_prev, area, eps_n)
+            if k == 0:
+                e_s_old = _static_energy(r_y, phi, n_f)
+                pen_old = penalty_energy_c(c_prev, area, eps_n)
             fde_old = acc[2]
             nw_old = acc[10]
             stick_old = acc[11]

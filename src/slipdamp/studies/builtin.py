@@ -97,11 +97,16 @@ QUICK_MESH = {
 }
 
 
-def builtin_study(name: str, quick: bool = False) -> dict:
-    """The study dict of a built-in study (``quick``: the coarse, short variant)."""
+def builtin_study(name: str, quick: bool = False, solver: str = "explicit") -> dict:
+    """The study dict of a built-in study (``quick``: the coarse, short variant).
+
+    ``solver`` other than the default adds ``solver.kind`` to every case.
+    """
     if name not in BUILTIN:
         raise InputError("--builtin", f"unknown study {name!r}; known: {', '.join(BUILTIN)}")
     d = copy.deepcopy(BUILTIN[name])
+    if solver != "explicit":
+        d["set"] = list(d.get("set", [])) + [f'solver.kind="{solver}"']
     if not quick:
         return d
     d["set"] = list(d.get("set", [])) + QUICK_SET

@@ -1,0 +1,130 @@
+"""The reduced-order solver (solver/reduced.py): basis, linear limits, energy,
+agreement with the explicit solver, determinism and resume."""
+
+import numpy as np
+import pytest
+import scipy.sparse.linalg as sla
+from test_run import DEBOND, SHORT, _frf_peaks, _limits, sweep
+
+from slipdamp.config import case_config
+from slipdamp.model import build_model
+from slipdamp.record import checkpoint, h5
+from slipdamp.run import run
+from slipdamp.solver import reduced
+
+RED = ['solver.kind="reduced"']
+
+
+def test_modes_plus_residual_flexibility_is_the_static_flexibility():
+    """Phi Omega^-2 Phi^T + R = K^-1 on every force/output pair (here the load)."""
+    cfg = case_config("pristine", SHORT + [DEBOND] + RED)
+    model = build_model(cfg)
+    p = reduced.prepare(cfg, model)
+    n = p.n_pairs
+    d_static = (p.phi_y / p.omega2) @ p.phi_y[: 3 * n + 2].T + p.r_y
+    free = model.free_dofs
+    f = np.zeros(model.n_dofs)
+    f[3 * model.load_node : 3 * model.load_node + 3] = model.load_direction
+    u = np.zeros(model.n_dofs)
+    u[free] = sla.spsolve(model.K[free][:, free].tocsc(), f[free])
+    out = u[model.output_dof]
+    load = f @ u
+    np.testing.assert_allclose(d_static[3 * n + 2, 3 * n], out, rtol=1e-9)
+    np.testing.assert_allclose(d_static[3 * n, 3 * n], load, rtol=1e-9)
+    # the residual carries a real share of the load-point flexibility
+    assert 1e-3 < p.r_y[3 * n, 3 * n] / load < 0.2
+    # every kept mode is below the cut-off, the cut-off 0.75 x the sample rate
+    assert p.cutoff_hz == pytest.approx(0.75 * cfg.sample_rate_hz)
+    assert p.frequencies_hz.max() <= p.cutoff_hz
+
+
+def test_pristine_run_conserves_energy_exactly(tmp_path):
+    """Linear model: the midpoint rule's energy balance holds to round-off."""
+    cfg = case_config("pristine", SHORT + ["debond=[]"] + RED + sweep(0.02, 200, 4000))
+    s = run(cfg, tmp_path / "p", progress=False, analyze=False)
+    assert s["solver"] == "reduced"
+    assert s["energy_balance_error"] < 1e-9
+    assert s["solver_details"]["n_modes"] >= 5
+
+
+@pytest.mark.parametrize(
+    "name, extra, bracket",
+    [
+        ("pristine", ["debond=[]"], ("stuck", "stuck")),
+        # frictionless clapping is the hardest case for the open/close events: 32 steps
+        # per sample keep its balance at 0.4 % (16 give 43 %: docs/reduced.md)
+        ("frictionless", [DEBOND, "contact.mu=0", "solver.reduced_steps_per_sample=32"],
+         ("open", "sliding")),
+        ("stuck", [DEBOND, "contact.mu=5", "contact.clamping_pressure_mpa=1"], ("stuck", "stuck")),
+    ],
+)
+def test_sweep_frf_peaks_match_linear_limits(tmp_path, name, extra, bracket):
+    """As tests/test_run.py for the explicit solver: the peaks of each case at its limits (1 %)."""
+    cfg = case_config("pristine", SHORT + extra + RED + sweep(0.15, 200, 4000))
+    lim = _limits(cfg)
+    labels = ["B1", "B2"] + (["T1"] if name == "pristine" else [])
+    lo, hi = lim[bracket[0]], lim[bracket[1]]
+    run(cfg, tmp_path / name, progress=False, analyze=False)
+    peaks = _frf_peaks(tmp_path / name / "results.h5", [0.5 * (lo[k] + hi[k]) for k in labels])
+    for lab, fp in zip(labels, peaks, strict=True):
+        assert lo[lab] * 0.99 < fp < hi[lab] * 1.01, (lab, fp, lo[lab], hi[lab])
+        if name != "pristine":
+            other = lim["open"] if bracket[0] == "stuck" else lim["stuck"]
+            assert abs(fp / other[lab] - 1) > 0.02, (lab, fp, other[lab])
+
+
+def test_energy_balance_default_transverse_case(tmp_path):
+    """Default mesh and debond, short sweep through the first kHz: balance < 0.5 %."""
+    cfg = case_config("transverse-20", RED + sweep(0.01, 5, 5000))
+    s = run(cfg, tmp_path / "t20", progress=False, analyze=False)
+    assert s["energy_balance_error"] < 0.005
+    assert s["fde_j"] > 0
+    assert s["solver_details"]["unconverged_steps"] == 0
+
+
+def test_matches_the_explicit_solver_once_its_contact_chatter_is_damped(tmp_path):
+    """Short beam, 20 N sweep 300-3000 Hz, both solvers with beta = 1e-7 s.
+
+    The explicit model's contact pairs chatter at the penalty frequency of the
+    lumped twin masses (~10^6 rad/s), which the reduced model, static above
+    its cut-off, does not have; beta = 1e-7 s damps that chatter (zeta ~ 0.05
+    there) and leaves the band below 5 kHz alone (zeta < 0.002).  The local
+    modes of this short debonded sublaminate reach well above the default
+    cut-off (0.75 x 12 kHz here), so the reduced model keeps modes to 40 kHz,
+    with the step that this needs (64 per sample: omega_max dt = 0.33).
+    Measured: FDE 14.89 vs 14.83 mJ (docs/reduced.md, validation).
+    """
+    base = SHORT + [DEBOND, "excitation.amplitude_n=20", "solver.rayleigh_beta_s=1e-7"]
+    base += sweep(0.04, 300, 3000)
+    fine = ["solver.mode_cutoff_hz=40000", "solver.reduced_steps_per_sample=64"]
+    out = {}
+    for kind, extra in (("explicit", []), ("reduced", fine)):
+        cfg = case_config("pristine", base + extra + [f'solver.kind="{kind}"'])
+        out[kind] = run(cfg, tmp_path / kind, progress=False, analyze=False)
+    e, r = out["explicit"], out["reduced"]
+    assert e["fde_j"] > 1e-3
+    assert r["fde_j"] == pytest.approx(e["fde_j"], rel=0.05)
+    a = h5.read(tmp_path / "explicit" / "results.h5", ["response/displacement"])
+    b = h5.read(tmp_path / "reduced" / "results.h5", ["response/displacement"])
+    x, y = a["response/displacement"], b["response/displacement"]
+    assert np.sqrt(np.mean((x - y) ** 2)) < 0.03 * np.sqrt(np.mean(x**2))
+
+
+def test_chunks_checkpoint_and_reruns_are_bit_identical(tmp_path):
+    """Two runs agree to the bit; a run split at a checkpoint equals one in a single go."""
+    cfg = case_config("pristine", SHORT + [DEBOND, "excitation.amplitude_n=20"] + RED
+                      + sweep(0.01, 300, 3000))
+    model = build_model(cfg)
+    p1, p2 = reduced.prepare(cfg, model), reduced.prepare(cfg, model)
+    np.testing.assert_array_equal(p1.d_y, p2.d_y)
+    s1 = reduced.initial_state(model, p1)
+    whole = reduced.advance(p1, s1, p1.n_samples)
+    s2 = reduced.initial_state(model, p2)
+    first = reduced.advance(p2, s2, 77)
+    checkpoint.save(tmp_path / "ck.npz", s2, "h")
+    s3 = checkpoint.load(tmp_path / "ck.npz", "h", reduced.STATE)
+    rest = reduced.advance(p2, s3, p2.n_samples)
+    for name in ("filtered", "energy", "state", "fde_pair", "counts"):
+        joined = np.concatenate([getattr(first, name), getattr(rest, name)])
+        np.testing.assert_array_equal(getattr(whole, name), joined, err_msg=name)
+    assert whole.energy[-1, 3] > 0  # something slipped
