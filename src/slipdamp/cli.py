@@ -8,13 +8,14 @@ failed while running.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from pathlib import Path
 
 from . import __version__
 from .config import CASES, Config, case_config, config_hash, load_config, to_toml
-from .errors import InputError, RunError
+from .errors import InputError, RecordWriteError, RunError
 
 
 def _add_config(p: argparse.ArgumentParser, required: bool = True) -> None:
@@ -353,6 +354,15 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
+def _exit_now(status: int) -> None:
+    """End the process without the interpreter's clean-up: after a failed write
+    HDF5 crashes while closing its files (a segmentation fault at exit).  Only
+    for the command line (``argv`` None), never inside a caller's process."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(status)
+
+
 def main(argv: list[str] | None = None) -> int:
     try:
         args = build_parser().parse_args(argv)
@@ -366,6 +376,14 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     except RunError as exc:
         print(f"error: {exc}", file=sys.stderr)
+        if isinstance(exc, RecordWriteError) and argv is None:
+            _exit_now(1)
+        return 1
+    except OSError as exc:  # a full disk, a vanished directory: the file and the reason
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"error: {where}{exc.strerror or exc}", file=sys.stderr)
+        if argv is None:
+            _exit_now(1)
         return 1
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)

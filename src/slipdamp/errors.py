@@ -28,3 +28,8 @@ class InputError(SlipdampError, ValueError):
 
 class RunError(SlipdampError, RuntimeError):
     """A valid job that could not be completed."""
+
+
+class RecordWriteError(RunError):
+    """The record could not be written (a full disk).  HDF5 cannot close a file
+    after a failed write, so the CLI ends the process without its clean-up."""

@@ -61,6 +61,8 @@ class _Health:
     max_stored: float = 0.0
 
     def update(self, energy: np.ndarray) -> None:
+        if energy.shape[0] == 0:  # a resume from the checkpoint of t = 0
+            return
         KE, SE, PEN, FDE, W, V, _, STICK = energy.T
         if math.isnan(self.e0):
             self.e0 = float(KE[0] + SE[0] + PEN[0])
@@ -126,7 +128,10 @@ def run(
     """
     check_out_dir(out, resume, overwrite)
     t_start = time.perf_counter()
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(str(out), f"cannot be created as a directory ({exc.strerror})") from None
     chash = config_hash(cfg)
     model = build_model(cfg) if model is None else model
     solver = solver_module(cfg.solver.kind)

@@ -9,11 +9,14 @@ samples that the checkpointed state does not account for.
 
 from __future__ import annotations
 
+import re
+import sys
 from pathlib import Path
 
 import h5py
 import numpy as np
 
+from ..errors import RecordWriteError
 from ..solver.explicit import ExplicitProblem, Records
 
 #: datasets of one sample row: name -> (trailing shape fn, dtype, unit, description)
@@ -101,21 +104,42 @@ class Writer:
         self.n = n_keep
         self.f = h5py.File(path, "r+", libver="latest")
         self.f.swmr_mode = True
+        # handles held open: a dataset released mid-append would report a failed
+        # write only through h5py's destructor, not as an exception
+        self.ds = {ds.name.lstrip("/"): ds for ds in time_datasets(self.f)}
 
     def append(self, data: dict[str, np.ndarray]) -> int:
         n_new = self.n + len(data["time"])
-        for name, arr in data.items():
-            ds = self.f[name]
-            ds.resize(n_new, axis=0)
-            ds[self.n : n_new] = arr
-        self.f.flush()
+        try:
+            for name, arr in data.items():
+                ds = self.ds[name]
+                ds.resize(n_new, axis=0)
+                ds[self.n : n_new] = arr
+            self.f.flush()
+        except (OSError, RuntimeError) as exc:
+            self.failed = True
+            # h5py reports every object it then fails to release; the error below says it all
+            sys.unraisablehook = lambda unraisable: None
+            raise RecordWriteError(
+                f"{self.path}: cannot write the record ({_reason(exc)}); the last checkpoint "
+                "is intact: free space and run the same command with --resume"
+            ) from None
         self.n = n_new
         return n_new
 
+    failed = False
+
     def close(self) -> None:
-        if self.f:
+        if self.f and not self.failed:  # HDF5 cannot close a file whose write failed
+            self.ds = {}
             self.f.close()
-            self.f = None
+        self.f = None
+
+
+def _reason(exc: Exception) -> str:
+    """The operating system's reason inside an HDF5 error message (or the message)."""
+    m = re.search(r"error message = '([^']*)'", str(exc))
+    return m.group(1) if m else str(exc).splitlines()[0]
 
 
 def split(p: ExplicitProblem, rec: Records, t0_sample: int) -> dict[str, np.ndarray]:

@@ -1,0 +1,98 @@
+"""Validation table and overlay figure: reduced-order runs against explicit runs.
+
+Each ``--pair LABEL EXPLICIT_DIR REDUCED_DIR`` names two finished runs of the
+same case (``slipdamp run ... --out DIR``, analysed).  Prints a markdown
+table of every metric of issue 6 -- FRF peaks, FDE, eta_1..6, energy
+balance -- with the relative differences and whether each meets its goal
+(peaks 1 %, FDE 10 %, eta_n 15 % or within 0.02 x max |eta_n|), and writes
+an overlay of the time histories (output displacement envelope and FDE)
+to ``--figure``.  Usage::
+
+    python benchmarks/reduced_validation.py --pair default EXP RED [--pair ...] \
+        --figure docs/figures/reduced_validation.png
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+import matplotlib.pyplot as plt
+
+from slipdamp.figures.style import save_figure, style
+from slipdamp.record import h5
+
+PEAKS = ("B1", "B2", "T1", "B3")
+
+
+def _summary(d: Path) -> dict:
+    return json.loads((d / "summary.json").read_text())
+
+
+def rows(label: str, e: dict, r: dict) -> list[str]:
+    out = []
+    for k, (fe, fr) in zip(PEAKS, zip(e["frf_peaks_hz"], r["frf_peaks_hz"], strict=True),
+                           strict=True):
+        d = fr / fe - 1
+        out.append(f"| {label} | {k} peak (Hz) | {fe:.3f} | {fr:.3f} | {100 * d:+.3f} % | "
+                   f"{'yes' if abs(d) <= 0.01 else 'NO'} |")
+    d = r["fde_j"] / e["fde_j"] - 1
+    out.append(f"| {label} | FDE (mJ) | {1e3 * e['fde_j']:.3f} | {1e3 * r['fde_j']:.3f} | "
+               f"{100 * d:+.1f} % | {'yes' if abs(d) <= 0.10 else 'NO'} |")
+    big = max(abs(x) for x in e["eta_n"])
+    for n, (a, b) in enumerate(zip(e["eta_n"], r["eta_n"], strict=True), start=1):
+        rel = (b - a) / abs(a) if a else float("inf")
+        ok = abs(rel) <= 0.15 or abs(b - a) <= 0.02 * big
+        out.append(f"| {label} | eta_{n} | {a:.4g} | {b:.4g} | {100 * rel:+.0f} % | "
+                   f"{'yes' if ok else 'NO'} |")
+    out.append(f"| {label} | energy balance | {100 * e['energy_balance_error']:.3f} % | "
+               f"{100 * r['energy_balance_error']:.3f} % | | "
+               f"{'yes' if r['energy_balance_error'] < 0.005 else 'NO'} |")
+    out.append(f"| {label} | wall time (s) | {e['wall_time_s']:.0f} | {r['wall_time_s']:.0f} | "
+               f"{e['wall_time_s'] / r['wall_time_s']:.1f}x | |")
+    return out
+
+
+def envelope(x: np.ndarray, n: int) -> np.ndarray:
+    m = len(x) // n
+    return np.abs(x[: m * n]).reshape(m, n).max(axis=1)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--pair", nargs=3, action="append", required=True,
+                    metavar=("LABEL", "EXPLICIT", "REDUCED"))
+    ap.add_argument("--figure", type=Path)
+    args = ap.parse_args()
+    print("| case | metric | explicit | reduced | difference | goal met |")
+    print("| --- | --- | --- | --- | --- | --- |")
+    for label, de, dr in args.pair:
+        for line in rows(label, _summary(Path(de)), _summary(Path(dr))):
+            print(line)
+    if args.figure is None:
+        return
+    with style():
+        fig, axes = plt.subplots(len(args.pair), 2, figsize=(11, 2.8 * len(args.pair)),
+                                 squeeze=False, layout="constrained")
+    names = ["time", "response/displacement", "energy/friction"]
+    for i, (label, de, dr) in enumerate(args.pair):
+        for d, kind, ls in ((de, "explicit", "-"), (dr, "reduced", "--")):
+            rec = h5.read(Path(d) / "results.h5", names)
+            t = rec["time"]
+            n = 200
+            axes[i, 0].semilogy(t[: len(t) // n * n : n], envelope(rec[names[1]], n) * 1e3,
+                                ls, label=kind)
+            axes[i, 1].plot(t, rec[names[2]] * 1e3, ls, label=kind)
+        axes[i, 0].set(xlabel="time (s)", ylabel="|u_out| envelope (mm)", title=label)
+        axes[i, 1].set(xlabel="time (s)", ylabel="FDE (mJ)", title=label)
+        axes[i, 0].legend()
+        axes[i, 1].legend()
+    for p in save_figure(fig, args.figure, formats=("png",)):
+        print(f"wrote {p}")
+
+
+if __name__ == "__main__":
+    main()
