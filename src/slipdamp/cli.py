@@ -231,7 +231,12 @@ def cmd_export(args) -> int:
         from .interop.uff import export_uff
 
         path = export_uff(run_dir, args.out)
-    print(f"wrote {path}")
+        print(f"wrote {path}")
+        return 0
+    from .interop.vtk import export_vtk
+
+    paths = export_vtk(run_dir, args.out)
+    print(f"wrote {len(paths)} files to {paths[0].parent} (open beam.pvd in ParaView)")
     return 0
 
 
@@ -323,10 +328,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-figures", action="store_true")
     p.set_defaults(func=cmd_analyze)
 
-    p = sub.add_parser("export", help="export a run: uff (UFF 58 FRF and time series)")
-    p.add_argument("format", choices=("uff",))
+    p = sub.add_parser(
+        "export",
+        help="export a run: uff (UFF 58 FRF and time series), vtk (ParaView time series, modes)",
+    )
+    p.add_argument("format", choices=("uff", "vtk"))
     p.add_argument("dir", metavar="DIR", help="run directory (results.h5 and analysis.h5)")
-    p.add_argument("--out", default=None, metavar="FILE", help="default DIR/export/<DIR>.uff")
+    p.add_argument(
+        "--out",
+        default=None,
+        metavar="PATH",
+        help="uff: file, default DIR/export/<DIR>.uff; vtk: directory, default DIR/export/vtk",
+    )
     p.set_defaults(func=cmd_export)
 
     p = sub.add_parser("study", help="parametric study: run, compare, overlay the cases")

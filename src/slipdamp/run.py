@@ -3,6 +3,7 @@
 DIR/results.h5   the record, streamed chunk by chunk (record/h5.py)
 DIR/checkpoint.npz  the solver state every ``solver.checkpoint_interval_s`` of
                  wall time and on SIGINT/SIGTERM; removed when the run completes
+DIR/fields.h5    displacement and velocity of every node each FIELD_INTERVAL_S
 DIR/config.toml  the validated configuration
 DIR/summary.json written last, atomically (DESIGN.md section 8 keys)
 DIR/analysis.json, analysis.h5, figures/  the analysis stage, after the run
@@ -30,12 +31,15 @@ from .errors import InputError, RunError, SlipdampError
 from .io import write_json, write_text
 from .model import Model, build_model
 from .provenance import provenance
-from .record import checkpoint, h5
+from .record import checkpoint, fields, h5
 from .solver import solver_module
 
 #: simulated samples of the first chunk; later chunks aim at CHUNK_WALL_S of wall time
 FIRST_CHUNK = 20
 CHUNK_WALL_S = 1.0
+#: simulated time between two snapshots of the whole field in DIR/fields.h5 (s):
+#: 201 snapshots of a 2-s sweep, 8.6 MB on the default mesh
+FIELD_INTERVAL_S = 0.01
 
 
 def check_out_dir(out: Path, resume: bool, overwrite: bool) -> None:
@@ -160,16 +164,21 @@ def run(
         }
         h5.create(res_path, problem, attrs, model.mesh.nodes[model.pairs.lower])
         state = solver.initial_state(model, problem)
+        fields.create(out / "fields.h5", model.mesh.n_nodes)
+        fields.append(out / "fields.h5", 0.0, *solver.field_snapshot(problem, state))
         checkpoint.save(ck_path, state, chash)
 
     health = _Health()
     if resume:
         h5.truncate(res_path, state.sample)
         health.update(_energy_matrix(res_path))
+        fields.truncate(out / "fields.h5", state.sample / problem.sample_rate)
     writer = h5.Writer(res_path, state.sample)
     integ = 0.0
     try:
-        integ = _integrate(solver, cfg, problem, state, writer, health, ck_path, chash, progress)
+        integ = _integrate(
+            solver, cfg, problem, state, writer, health, ck_path, chash, progress, out / "fields.h5"
+        )
     finally:
         writer.close()
     h5.mark_complete(
@@ -201,8 +210,14 @@ def _energy_matrix(path: Path) -> np.ndarray:
     return np.column_stack([d[f"energy/{e}"] for e in h5.ENERGY_NAMES])
 
 
-def _integrate(solver, cfg, problem, state, writer, health, ck_path, chash, progress) -> float:
-    """The chunk loop; returns the wall time spent in the kernel."""
+def _integrate(
+    solver, cfg, problem, state, writer, health, ck_path, chash, progress, fields_path
+) -> float:
+    """The chunk loop; returns the wall time spent in the kernel.
+
+    Chunks end on the field snapshot times (every FIELD_INTERVAL_S).
+    """
+    every = max(1, round(FIELD_INTERVAL_S * problem.sample_rate))
     dur = (problem.n_samples - 1) / problem.sample_rate
     chunk = FIRST_CHUNK
     integ = 0.0
@@ -213,10 +228,13 @@ def _integrate(solver, cfg, problem, state, writer, health, ck_path, chash, prog
         while state.sample < problem.n_samples:
             t0 = time.perf_counter()
             s0 = state.sample
-            rec = solver.advance(problem, state, chunk)
+            rec = solver.advance(problem, state, min(chunk, every - state.sample % every))
             dt_wall = time.perf_counter() - t0
             integ += dt_wall
             writer.append(h5.split(problem, rec, s0))
+            if state.sample % every == 0 and state.sample < problem.n_samples:
+                fields.append(fields_path, state.sample / problem.sample_rate,
+                              *solver.field_snapshot(problem, state))
             health.update(rec.energy)
             done = state.sample - s0
             chunk = max(1, int(done * CHUNK_WALL_S / max(dt_wall, 1e-3)))

@@ -109,6 +109,11 @@ class State:
 STATE = State
 
 
+def field_snapshot(problem: ExplicitProblem, state: State) -> tuple[np.ndarray, np.ndarray]:
+    """Displacement at step n and velocity at the half step before (all dofs)."""
+    return state.u, state.v
+
+
 def describe(problem: ExplicitProblem, state: State) -> dict:
     """Solver-specific figures for the summary (the stability figures are top-level)."""
     return {}

@@ -66,6 +66,8 @@ class ReducedProblem:
     phi_y: np.ndarray  # (n_y, n_modes) modes at the outputs
     d_y: np.ndarray  # (n_y, n_f) dynamic flexibility of one step
     r_y: np.ndarray  # (n_y, n_f) residual flexibility
+    u_modes: np.ndarray  # (n_dofs, n_modes) modes on every dof, for field snapshots
+    u_static: np.ndarray  # (n_dofs, n_f) residual flexibility on every dof (pair frames)
     exc: Excitation
     lower: np.ndarray
     upper: np.ndarray
@@ -201,8 +203,6 @@ def prepare(cfg: Config, model: Model) -> ReducedProblem:
     f_static = static_loads(cfg, model, cp)
     w2, phi = open_modes(model, cutoff)
     P = force_basis(model, f_static)
-    out = np.zeros((model.n_dofs, 1))
-    out[model.output_dof, 0] = 1.0
     # residual flexibility O (K^-1 - Phi Omega^-2 Phi^T) P on the free dofs
     free = model.free_dofs
     lu = splu(model.K[free][:, free].tocsc())
@@ -222,10 +222,12 @@ def prepare(cfg: Config, model: Model) -> ReducedProblem:
         format="csr",
     ) if n3 else sp.identity(3, format="csr")
     rot_f = rot[: n3 + 2, : n3 + 2]
+    u_static = np.ascontiguousarray((rot_f @ (X - (phi / w2) @ phi_p.T).T).T)
     phi_y = rot @ phi_y
     phi_p = rot_f @ phi_p
     r_y = np.asarray((rot @ (rot_f @ r_y.T).T))
     cdamp = s.rayleigh_alpha_per_s + s.rayleigh_beta_s * w2
+
     def step_matrices(dt):
         sv = 1.0 / (1.0 + 0.5 * cdamp * dt + 0.25 * w2 * dt * dt)
         h = 0.25 * dt * dt * sv
@@ -242,6 +244,8 @@ def prepare(cfg: Config, model: Model) -> ReducedProblem:
         phi_y=np.ascontiguousarray(phi_y),
         d_y=d_y,
         r_y=np.ascontiguousarray(r_y),
+        u_modes=phi,
+        u_static=u_static,
         exc=excitation_from_config(cfg),
         lower=model.pairs.lower.astype(np.int64),
         upper=model.pairs.upper.astype(np.int64),
@@ -371,6 +375,12 @@ def advance(problem: ReducedProblem, state: ReducedState, n_samples: int) -> Rec
     state.step += n_samples * p.steps_per_sample
     state.sample += n_samples
     return rec
+
+
+def field_snapshot(p: ReducedProblem, state: ReducedState) -> tuple[np.ndarray, np.ndarray]:
+    """Displacement and velocity of all dofs: Phi q + R_full P phi, Phi q' (the static
+    part taken at the last midpoint, dt/2 before)."""
+    return p.u_modes @ state.q + p.u_static @ state.phi, p.u_modes @ state.qd
 
 
 def describe(p: ReducedProblem, state: ReducedState) -> dict:
