@@ -37,8 +37,8 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         cfg_r = case_config(args.case, [*args.set, 'solver.kind="reduced"'])
         # compile (or load the numba cache) on a short run first: not part of the timing
-        run(case_config(args.case, [*args.set, 'solver.kind="reduced"', "excitation.duration_s=0.01"]),
-            Path(tmp) / "warm", progress=False, analyze=False)
+        warm = [*args.set, 'solver.kind="reduced"', "excitation.duration_s=0.01"]
+        run(case_config(args.case, warm), Path(tmp) / "warm", progress=False, analyze=False)
         t0 = time.perf_counter()
         s = run(cfg_r, Path(tmp) / "reduced", progress=False)
         wall_r = time.perf_counter() - t0

@@ -18,9 +18,8 @@ import argparse
 import json
 from pathlib import Path
 
-import numpy as np
-
 import matplotlib.pyplot as plt
+import numpy as np
 
 from slipdamp.figures.style import save_figure, style
 from slipdamp.record import h5

@@ -20,7 +20,6 @@ import os
 import time
 from pathlib import Path
 
-from .errors import InputError
 from .io import write_json
 from .provenance import git_commit
 from .studies.builtin import ORDER, builtin_study

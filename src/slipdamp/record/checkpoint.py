@@ -1,7 +1,8 @@
 """Checkpoints: the full solver state at a sample boundary, written atomically.
 
-A checkpoint is an ``.npz`` of the arrays of :class:`~slipdamp.solver.explicit.State`
-(or of the reduced solver's state) plus the config hash of the run; it is written to a temporary file and renamed,
+A checkpoint is an ``.npz`` of the arrays of the solver's state
+(:class:`~slipdamp.solver.explicit.State` or the reduced solver's) plus the
+config hash of the run; it is written to a temporary file and renamed,
 so DIR/checkpoint.npz is always either the previous or the new complete state.
 """
 

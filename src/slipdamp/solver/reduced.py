@@ -225,7 +225,7 @@ def prepare(cfg: Config, model: Model) -> ReducedProblem:
     u_static = np.ascontiguousarray((rot_f @ (X - (phi / w2) @ phi_p.T).T).T)
     phi_y = rot @ phi_y
     phi_p = rot_f @ phi_p
-    r_y = np.asarray((rot @ (rot_f @ r_y.T).T))
+    r_y = np.asarray(rot @ (rot_f @ r_y.T).T)
     cdamp = s.rayleigh_alpha_per_s + s.rayleigh_beta_s * w2
 
     def step_matrices(dt):
@@ -269,7 +269,7 @@ def prepare(cfg: Config, model: Model) -> ReducedProblem:
 
 
 def initial_state(model: Model, p: ReducedProblem) -> ReducedState:
-    """At rest in static equilibrium under f_0 (interface law solved statically), filters settled."""
+    """At rest in static equilibrium under f_0 (the interface law solved statically)."""
     n, n_f = p.n_pairs, 3 * p.n_pairs + 2
     phi = np.zeros(n_f)
     phi[3 * n] = kernel_force0(p)

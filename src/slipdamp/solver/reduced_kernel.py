@@ -1,33 +1,36 @@
-"""The compiled time loop of the reduced-order solver (solver/reduced.py).
+"""The compiled time loop of the reduced-order solver (solver/reduced.py, docs/reduced.md).
 
-Step n -> n+1 (dt), Newmark average acceleration on every kept mode i::
+Step t_n -> t_n+1 (dt) by the implicit midpoint rule: everything is solved
+at t_n+1/2.  Every kept mode i::
 
-    q*      = q_n + dt q'_n + dt^2/4 q''_n
-    r_i     = c_i (q'_n + dt/2 q''_n) + omega_i^2 q*_i
-    q''_n+1 = s_i (p_i - r_i),     s_i = 1 / (1 + c_i dt/2 + omega_i^2 dt^2/4)
-    q_n+1   = q* + dt^2/4 q''_n+1 = q_hat + h_i p_i,   h_i = s_i dt^2 / 4
-    q'_n+1  = q'_n + dt/2 (q''_n + q''_n+1),           p = Phi_P^T phi_n+1
+    r_i     = c_i q'_i,n + omega_i^2 (q_i,n + dt/2 q'_i,n)
+    a_i     = s_i (p_i - r_i),   s_i = 1 / (1 + c_i dt/2 + omega_i^2 dt^2/4)
+    q_mid   = q_n + dt/2 q'_n + dt^2/4 a_i = q_hat + h_i p_i,   h_i = s_i dt^2 / 4
+    q_n+1   = 2 q_mid - q_n,   q'_n+1 = 2 (q'_n + dt/2 a_i) - q'_n,   p = Phi_P^T phi_mid
 
-and the outputs y_n+1 = y_hat + D_Y[:, pairs] lambda.  The pair forces solve
-the interface equation (3 unknowns per pair, relative displacement g)::
+and the outputs y_mid = y_hat + D_Y[:, pairs] lambda.  The pair forces solve
+the interface equation (3 unknowns per pair, relative displacement g in the
+pair frame)::
 
     r(g) = g - g_hat - W lambda(g) = 0,      W = D_Y[pairs, pairs]
 
-by Newton with the consistent tangent of the contact law
-(contact/law.py: pair_tangent).  Open pairs have lambda = 0 and a zero
-tangent, so each iteration factorises only the block of the closed pairs
-J_CC = I - W_CC D_C; the open rows follow from the linearisation.  The
-iteration stops when max |r| < newton_tol (m) with the law evaluated at
-the iterate; steps that reach newton_max_iter are counted, not hidden.
+by semismooth Newton with the consistent tangent of the contact law
+(contact/law.py: pair_tangent) and a backtracking line search.  Open pairs
+have lambda = 0 and a zero tangent, so each iteration factorises only the
+block of the closed pairs J_CC = I - W_CC D_C; an open pair contributes only
+its normal row.  The iteration stops when max |r| < newton_tol (m); steps
+that reach newton_max_iter are counted, not hidden.
 
-Energies (J) at step n, exact for the linear part under the trapezoidal rule::
+Energies (J) at t_n::
 
-    KE = 1/2 sum q'^2          SE = 1/2 sum omega^2 q^2 + 1/2 phi^T R_f phi
-    W_ext, FDE, normal work, stick loss: trapezoid sums as in solver/kernel.py
-    E_visc = sum_j sum_i c_i 1/2 (q'_i,j + q'_i,j-1)(q_i,j - q_i,j-1)
+    KE = 1/2 sum q'^2       SE = 1/2 sum omega^2 q^2 + 1/2 phi^T R_f phi
+    E_visc = sum c_i q'_mid (q_n+1 - q_n)      (modal parts exact)
+    W_ext, FDE, normal work, stick loss: trapezoid sums over the midpoints,
+    as in solver/kernel.py
 
 so W_ext = KE + SE + penalty + FDE + E_visc + stick loss up to the
-open/close error of the contact law and the Newton tolerance.
+open/close error of the contact law, the static part's mean between
+midpoints and the Newton tolerance.
 """
 
 from __future__ import annotations
@@ -565,11 +568,12 @@ def run_chunk(
     A step solves the interface at its midpoint (implicit midpoint rule).
 
     State: q, q' at the step t_n; phi, y and the pair history at the last
-    midpoint; dphi the change of the pair forces between the last two midpoints.  ``acc``: [modal external work to t_n, E_visc to t_n, FDE,
-    capped pair-steps, -, static parts of
-    u_load, u_out and f_0 . u at the last midpoint, -, static external work
-    to the last midpoint, normal work, stick loss].  The record at t_n:
-    modal parts exact, static and contact parts (and their work sums) the
+    midpoint; dphi the change of the pair forces between the last two
+    midpoints.  ``acc``: [modal external work to t_n, E_visc to t_n, FDE,
+    capped pair-steps, -, static parts of u_load, u_out and f_0 . u at the
+    last midpoint, -, static external work to the last midpoint, normal
+    work, stick loss].  The record at t_n: modal parts exact, static and
+    contact parts (and their work sums) the
     mean of the midpoints on either side of t_n.
     """
     n = area.shape[0]
