@@ -58,6 +58,7 @@ def test_run_writes_contract_and_refuses_to_clobber(tmp_path):
     assert on_disk["n_steps"] == s["n_steps"]
     assert s["dt_s"] <= 0.9 * s["dt_stable_s"] * (1 + 1e-12)
     assert s["n_contact_pairs"] == 27
+    assert 0.0 <= s["fraction_capped"] <= s["fraction_stick"] + s["fraction_slip"]
     assert s["energy_balance_error"] < 0.005
     res = tmp_path / "r" / "results.h5"
     assert h5.is_complete(res)

@@ -276,6 +276,8 @@ def rec_frequency(problem, t: float) -> float:
 def summarize(cfg: Config, model: Model, problem, res_path: Path) -> dict:
     """The run's figures computed from its record (analysis fields stay null here)."""
     E = _energy_matrix(res_path)
+    details = _solver_details(res_path)
+    capped = details.pop("capped_pair_steps", None)
     health = _Health()
     health.update(E)
     counts = h5.read(res_path, ["contact/state_counts"])["contact/state_counts"].sum(axis=0)
@@ -287,7 +289,7 @@ def summarize(cfg: Config, model: Model, problem, res_path: Path) -> dict:
     f1 = solve_modes(model, 6, "stuck").by_label().get("B1")
     return {
         "solver": cfg.solver.kind,
-        "solver_details": _solver_details(res_path),
+        "solver_details": details,
         "version": __version__,
         "config_hash": config_hash(cfg),
         "provenance": provenance(),
@@ -311,6 +313,8 @@ def summarize(cfg: Config, model: Model, problem, res_path: Path) -> dict:
         "fraction_open": counts[0] / n_ps if problem.n_pairs else None,
         "fraction_stick": counts[1] / n_ps if problem.n_pairs else None,
         "fraction_slip": counts[2] / n_ps if problem.n_pairs else None,
+        # pair-steps whose stick stiffness mu p_N / gamma hit its cap eps_T_max
+        "fraction_capped": capped / n_ps if (problem.n_pairs and capped is not None) else None,
         "f1_hz": f1,
         "frf_peaks_hz": None,
         "eta_n": None,

@@ -116,7 +116,7 @@ def field_snapshot(problem: ExplicitProblem, state: State) -> tuple[np.ndarray, 
 
 def describe(problem: ExplicitProblem, state: State) -> dict:
     """Solver-specific figures for the summary (the stability figures are top-level)."""
-    return {}
+    return {"capped_pair_steps": int(state.acc[3])}
 
 
 def block_table(K: sp.csr_matrix) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

@@ -387,6 +387,7 @@ def describe(p: ReducedProblem, state: ReducedState) -> dict:
     """The reduced solver's parameters and Newton statistics, for the summary."""
     n_steps = max(1, state.step)
     return {
+        "capped_pair_steps": int(state.acc[3]),
         "n_modes": p.n_modes,
         "mode_cutoff_hz": p.cutoff_hz,
         "highest_mode_hz": float(p.frequencies_hz[-1]) if p.n_modes else None,
