@@ -41,7 +41,7 @@ def _next_command(out):
 def test_random_sigkills_then_continue_gives_the_uninterrupted_result(tmp_path, kind):
     args = ARGS + ["--set", f'solver.kind="{kind}"']
     if kind == "reduced":  # this short debond claps hard: 16 steps per sample give 3 % balance
-        args += ["--set", "solver.reduced_steps_per_sample=32"]
+        args += ["--set", "solver.reduced_steps_per_sample=32"]  # (a refinement is not a kill)
     ref = subprocess.run([sys.executable, "-m", "slipdamp", "run", *args, "--out",
                           str(tmp_path / "ref")], capture_output=True, text=True)
     assert ref.returncode == 0, ref.stderr

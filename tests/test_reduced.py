@@ -51,10 +51,10 @@ def test_pristine_run_conserves_energy_exactly(tmp_path):
     "name, extra, bracket",
     [
         ("pristine", ["debond=[]"], ("stuck", "stuck")),
-        # frictionless clapping is the hardest case for the open/close events: 32 steps
-        # per sample keep its balance at 0.4 % (16 give 43 %: docs/reduced.md)
-        ("frictionless", [DEBOND, "contact.mu=0", "solver.reduced_steps_per_sample=32"],
-         ("open", "sliding")),
+        # frictionless clapping is the hardest case for the open/close events: at the
+        # default 16 steps per sample its balance fails (43 %), and the run starts
+        # again at 32 (0.4-0.8 %: docs/reduced.md)
+        ("frictionless", [DEBOND, "contact.mu=0"], ("open", "sliding")),
         ("stuck", [DEBOND, "contact.mu=5", "contact.clamping_pressure_mpa=1"], ("stuck", "stuck")),
     ],
 )
@@ -64,7 +64,11 @@ def test_sweep_frf_peaks_match_linear_limits(tmp_path, name, extra, bracket):
     lim = _limits(cfg)
     labels = ["B1", "B2"] + (["T1"] if name == "pristine" else [])
     lo, hi = lim[bracket[0]], lim[bracket[1]]
-    run(cfg, tmp_path / name, progress=False, analyze=False)
+    s = run(cfg, tmp_path / name, progress=False, analyze=False)
+    assert s["steps_per_sample"] == (32 if name == "frictionless" else 16)
+    assert s["solver_details"]["configured_steps_per_sample"] == 16
+    # frictionless clapping at 32 steps: 0.4-0.8 % (chaotic events); the rest < 0.5 %
+    assert s["energy_balance_error"] < (0.01 if name == "frictionless" else 0.005)
     peaks = _frf_peaks(tmp_path / name / "results.h5", [0.5 * (lo[k] + hi[k]) for k in labels])
     for lab, fp in zip(labels, peaks, strict=True):
         assert lo[lab] * 0.99 < fp < hi[lab] * 1.01, (lab, fp, lo[lab], hi[lab])

@@ -19,6 +19,7 @@ import json
 import math
 import shutil
 import signal
+import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -34,6 +35,10 @@ from .provenance import provenance
 from .record import checkpoint, fields, h5
 from .solver import solver_module
 
+#: a reduced run whose energy balance fails is started again with its step halved,
+#: at most this many times (open/close events of a clapping debond can pump
+#: energy at the default step: docs/reduced.md)
+REDUCED_REFINEMENTS = 2
 #: simulated samples of the first chunk; later chunks aim at CHUNK_WALL_S of wall time
 FIRST_CHUNK = 20
 CHUNK_WALL_S = 1.0
@@ -78,6 +83,10 @@ class _Health:
     @property
     def error(self) -> float:
         return self.max_res / self.max_w if self.max_w > 0 else 0.0
+
+
+class EnergyBalanceError(RunError):
+    """The run's energy balance error exceeded ``solver.max_energy_error``."""
 
 
 class _Signals:
@@ -136,10 +145,44 @@ def run(
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise InputError(str(out), f"cannot be created as a directory ({exc.strerror})") from None
-    chash = config_hash(cfg)
     model = build_model(cfg) if model is None else model
+    step_cfg = cfg
+    res_path = out / "results.h5"
+    if resume and res_path.exists() and cfg.solver.kind == "reduced":
+        step_cfg = _with_steps(cfg, _recorded_steps(res_path, cfg))
+    while True:
+        try:
+            return _run_once(cfg, step_cfg, out, resume, model, progress, analyze, t_start)
+        except EnergyBalanceError:
+            k = step_cfg.solver.reduced_steps_per_sample
+            limit = cfg.solver.reduced_steps_per_sample * 2**REDUCED_REFINEMENTS
+            if cfg.solver.kind != "reduced" or 2 * k > limit:
+                raise
+            # open/close events pumped energy at this step (docs/reduced.md): halve it, start over
+            if progress:
+                print(f"energy balance failed at {k} steps per sample; starting again at {2 * k}",
+                      file=sys.stderr)
+            step_cfg, resume = _with_steps(cfg, 2 * k), False
+
+
+def _with_steps(cfg: Config, k: int) -> Config:
+    return cfg.model_copy(
+        update={"solver": cfg.solver.model_copy(update={"reduced_steps_per_sample": int(k)})}
+    )
+
+
+def _recorded_steps(res_path: Path, cfg: Config) -> int:
+    import h5py
+
+    with h5py.File(res_path, "r", libver="latest", swmr=True) as f:
+        return int(f.attrs.get("steps_per_sample", cfg.solver.reduced_steps_per_sample))
+
+
+def _run_once(cfg, step_cfg, out, resume, model, progress, analyze, t_start) -> dict:
+    """One attempt of :func:`run`; ``step_cfg`` is ``cfg`` with the step actually used."""
+    chash = config_hash(cfg)
     solver = solver_module(cfg.solver.kind)
-    problem = solver.prepare(cfg, model)
+    problem = solver.prepare(step_cfg, model)
     res_path, ck_path = out / "results.h5", out / "checkpoint.npz"
 
     if resume and h5.is_complete(res_path):
@@ -251,7 +294,7 @@ def _integrate(
                 and health.error > cfg.solver.max_energy_error
             ):
                 checkpoint.save(ck_path, state, chash)
-                raise RunError(
+                raise EnergyBalanceError(
                     f"energy balance error {health.error:.3g} exceeds solver.max_energy_error "
                     f"{cfg.solver.max_energy_error} at t = {t_sim:.4g} s"
                 )
@@ -278,6 +321,8 @@ def summarize(cfg: Config, model: Model, problem, res_path: Path) -> dict:
     E = _energy_matrix(res_path)
     details = _solver_details(res_path)
     capped = details.pop("capped_pair_steps", None)
+    if cfg.solver.kind == "reduced":  # differs from steps_per_sample after a refinement
+        details["configured_steps_per_sample"] = cfg.solver.reduced_steps_per_sample
     health = _Health()
     health.update(E)
     counts = h5.read(res_path, ["contact/state_counts"])["contact/state_counts"].sum(axis=0)
