@@ -357,7 +357,12 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("reproduce", help="the main job: reproduce the paper's results")
     p.add_argument("--out", default="results", metavar="DIR")
     p.add_argument("--quick", action="store_true", help="coarse meshes, 0.1-s sweeps (minutes)")
-    p.add_argument("--solver", default="explicit", choices=("explicit", "reduced"))
+    p.add_argument(
+        "--solver",
+        default="reduced",
+        choices=("reduced", "explicit"),
+        help="reduced (default, docs/reduced.md) or explicit (reference runs)",
+    )
     p.add_argument(
         "--workers", type=int, default=None, help="local worker processes (default: cores)"
     )

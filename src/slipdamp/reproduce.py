@@ -32,7 +32,7 @@ from .studies.spec import CaseSpec, Study, study_from_dict
 def reproduce(
     out: Path,
     quick: bool = False,
-    solver: str = "explicit",
+    solver: str = "reduced",
     workers: int | None = None,
     scheduler: str | None = None,
     progress: bool = True,

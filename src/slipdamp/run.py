@@ -215,7 +215,10 @@ def _run_once(cfg, step_cfg, out, resume, model, progress, analyze, t_start) -> 
     if resume:
         h5.truncate(res_path, state.sample)
         health.update(_energy_matrix(res_path))
-        fields.truncate(out / "fields.h5", state.sample / problem.sample_rate)
+        if (out / "fields.h5").exists():
+            fields.truncate(out / "fields.h5", state.sample / problem.sample_rate)
+        else:  # a run begun before field snapshots existed: keep them from here on
+            fields.create(out / "fields.h5", model.mesh.n_nodes)
     writer = h5.Writer(res_path, state.sample)
     integ = 0.0
     try:
