@@ -43,7 +43,7 @@ REDUCED_REFINEMENTS = 2
 FIRST_CHUNK = 20
 CHUNK_WALL_S = 1.0
 #: simulated time between two snapshots of the whole field in DIR/fields.h5 (s):
-#: 201 snapshots of a 2-s sweep, 8.6 MB on the default mesh
+#: 201 snapshots of a 2-s sweep, 8.3 MB on the default mesh
 FIELD_INTERVAL_S = 0.01
 
 
