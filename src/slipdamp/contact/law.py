@@ -215,6 +215,42 @@ def contact_step(
     return capped
 
 
+@numba.njit(cache=True, inline="always")
+def book_work(p, gn, gt1, gt2, pn, s1, s2, ge1, ge2, area, state, c_prev, acc, fde_pair):
+    """Book the work of pair ``p``'s contact forces over one increment (J).
+
+    Trapezoidal, like the integrators' own energy.  ``c_prev[p]`` holds the
+    last increment's g_N, g_T1, g_T2, A p_N, A tau_1, A tau_2 and elastic-slip
+    energy A tau . g_e / 2, and is updated.  Normal: the absorbed work goes to
+    ``acc[10]`` (its difference to the stored normal penalty energy is the
+    open/close discretisation error).  Tangential: the absorbed work not
+    stored in the elastic slip is the FDE in slip increments (``acc[2]``,
+    ``fde_pair[p]``) and the stick loss of the pressure-dependent stick
+    stiffness otherwise (``acc[11]``).
+    """
+    fn = area * pn
+    f1 = area * s1
+    f2 = area * s2
+    e_el = 0.5 * (f1 * ge1 + f2 * ge2)
+    acc[10] -= 0.5 * (c_prev[p, 3] + fn) * (gn - c_prev[p, 0])
+    w_t = 0.5 * (c_prev[p, 4] + f1) * (gt1 - c_prev[p, 1]) + 0.5 * (c_prev[p, 5] + f2) * (
+        gt2 - c_prev[p, 2]
+    )
+    d_w = w_t - (e_el - c_prev[p, 6])
+    if state == SLIP:
+        acc[2] += d_w
+        fde_pair[p] += d_w
+    else:
+        acc[11] += d_w
+    c_prev[p, 0] = gn
+    c_prev[p, 1] = gt1
+    c_prev[p, 2] = gt2
+    c_prev[p, 3] = fn
+    c_prev[p, 4] = f1
+    c_prev[p, 5] = f2
+    c_prev[p, 6] = e_el
+
+
 @numba.njit(cache=True)
 def penalty_energy(tau, p_n, g_e, area, eps_n):
     """Energy stored in the penalty springs (J): sum A (p_N^2 / (2 eps_N) + tau . g_e / 2)."""

@@ -47,7 +47,7 @@ import numba
 import numpy as np
 from numba import prange
 
-from ..contact.law import OPEN, SLIP, STICK, contact_step, penalty_energy
+from ..contact.law import OPEN, SLIP, STICK, book_work, contact_step, penalty_energy
 from ..excitation.signals import force
 
 # status codes returned by run_chunk
@@ -241,42 +241,16 @@ def run_chunk(
                 diss,
             )
             acc[3] += capped
-            # work of the contact forces on the structure, trapezoidal like the
-            # integrator's own energy; c_prev holds step n-1: g_N, g_T1, g_T2, A p_N,
-            # A tau_1, A tau_2, elastic-slip energy A tau . g_e / 2.
-            # Normal: absorbed work (its difference to the stored normal penalty
-            # energy is the open/close discretisation error).  Tangential: the
-            # absorbed work not stored in the elastic slip is the FDE in slip
-            # steps and the stick loss (pressure-dependent stick stiffness) else.
             for p in range(n_pairs):
-                fn = area[p] * p_n[p]
-                f1 = area[p] * tau[p, 0]
-                f2 = area[p] * tau[p, 1]
-                e_el = 0.5 * (f1 * g_e[p, 0] + f2 * g_e[p, 1])
-                acc[10] -= 0.5 * (c_prev[p, 3] + fn) * (g_n[p] - c_prev[p, 0])
-                w_t = 0.5 * (c_prev[p, 4] + f1) * (g_t[p, 0] - c_prev[p, 1]) + 0.5 * (
-                    c_prev[p, 5] + f2
-                ) * (g_t[p, 1] - c_prev[p, 2])
-                d_w = w_t - (e_el - c_prev[p, 6])
                 st = state[p]
-                if st == SLIP:
-                    acc[2] += d_w
-                    fde_pair[p] += d_w
-                else:
-                    acc[11] += d_w
+                book_work(p, g_n[p], g_t[p, 0], g_t[p, 1], p_n[p], tau[p, 0], tau[p, 1],
+                          g_e[p, 0], g_e[p, 1], area[p], st, c_prev, acc, fde_pair)
                 if st == OPEN:
                     n_open += 1
                 elif st == STICK:
                     n_stick += 1
                 elif st == SLIP:
                     n_slip += 1
-                c_prev[p, 0] = g_n[p]
-                c_prev[p, 1] = g_t[p, 0]
-                c_prev[p, 2] = g_t[p, 1]
-                c_prev[p, 3] = fn
-                c_prev[p, 4] = f1
-                c_prev[p, 5] = f2
-                c_prev[p, 6] = e_el
             F = force(t, exc)
             for d in range(n_dofs):
                 rhs[d] = f_static[d] + f_c[d]

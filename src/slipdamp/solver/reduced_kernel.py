@@ -40,7 +40,7 @@ import math
 import numba
 import numpy as np
 
-from ..contact.law import OPEN, SLIP, STICK, pair_law, pair_tangent
+from ..contact.law import OPEN, STICK, book_work, pair_law, pair_tangent
 from ..excitation.signals import force
 
 OK, NOT_FINITE = 0, 1
@@ -274,7 +274,7 @@ def _newton(W, g_hat, g, lam, g_e, c_prev, speed, area, eps_n, eps_t_max, law,
 
 @numba.njit(cache=True)
 def _commit(loc, st, y, area, g_e, c_prev, speed, pstate, dt, fde_pair, acc, counts):
-    """Accept the pair states of a converged step; book the contact work (see solver/kernel.py).
+    """Accept the pair states of a converged step and book their work (contact/law.py).
 
     An open pair's relative displacement is taken from the outputs ``y`` (the
     Newton iteration only tracks its normal gap)."""
@@ -283,21 +283,12 @@ def _commit(loc, st, y, area, g_e, c_prev, speed, pstate, dt, fde_pair, acc, cou
             loc[p, 0] = y[3 * p]
             loc[p, 1] = y[3 * p + 1]
             loc[p, 2] = y[3 * p + 2]
-        fn = area[p] * loc[p, 3]
-        f1 = area[p] * loc[p, 4]
-        f2 = area[p] * loc[p, 5]
-        e_el = 0.5 * (f1 * loc[p, 6] + f2 * loc[p, 7])
-        acc[10] -= 0.5 * (c_prev[p, 3] + fn) * (loc[p, 0] - c_prev[p, 0])
-        w_t = 0.5 * (c_prev[p, 4] + f1) * (loc[p, 1] - c_prev[p, 1]) + 0.5 * (
-            c_prev[p, 5] + f2
-        ) * (loc[p, 2] - c_prev[p, 2])
-        d_w = w_t - (e_el - c_prev[p, 6])
         s = st[p]
-        if s == SLIP:
-            acc[2] += d_w
-            fde_pair[p] += d_w
-        else:
-            acc[11] += d_w
+        d1 = loc[p, 1] - c_prev[p, 1]
+        d2 = loc[p, 2] - c_prev[p, 2]
+        speed[p] = math.sqrt(d1 * d1 + d2 * d2) / dt
+        book_work(p, loc[p, 0], loc[p, 1], loc[p, 2], loc[p, 3], loc[p, 4], loc[p, 5],
+                  loc[p, 6], loc[p, 7], area[p], s, c_prev, acc, fde_pair)
         if s == OPEN:
             counts[0] += 1
         elif s == STICK:
@@ -305,18 +296,8 @@ def _commit(loc, st, y, area, g_e, c_prev, speed, pstate, dt, fde_pair, acc, cou
         else:
             counts[2] += 1
         acc[3] += loc[p, 9]
-        d1 = loc[p, 1] - c_prev[p, 1]
-        d2 = loc[p, 2] - c_prev[p, 2]
-        speed[p] = math.sqrt(d1 * d1 + d2 * d2) / dt
         g_e[p, 0] = loc[p, 6]
         g_e[p, 1] = loc[p, 7]
-        c_prev[p, 0] = loc[p, 0]
-        c_prev[p, 1] = loc[p, 1]
-        c_prev[p, 2] = loc[p, 2]
-        c_prev[p, 3] = fn
-        c_prev[p, 4] = f1
-        c_prev[p, 5] = f2
-        c_prev[p, 6] = e_el
         pstate[p] = s
 
 
