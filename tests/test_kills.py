@@ -15,14 +15,17 @@ from test_run import DEBOND, SHORT, sweep
 
 from slipdamp.record import h5
 
-ARGS = [
-    "--case",
-    "pristine",
-    *sum((["--set", s] for s in SHORT + [DEBOND] + sweep(0.05, 200, 4000)), []),
-    "--set",
-    "solver.checkpoint_interval_s=0.2",
-    "--quiet",
-]
+#: sweep length per solver: the reduced one is about 10x faster, so its sweep is
+#: longer, to leave work for every kill (15-25 s of computing either way)
+DURATION = {"explicit": 0.05, "reduced": 0.4}
+
+
+def _args(kind):
+    sets = SHORT + [DEBOND] + sweep(DURATION[kind], 200, 4000)
+    sets += [f'solver.kind="{kind}"', "solver.checkpoint_interval_s=0.2"]
+    if kind == "reduced":  # this short debond claps hard: 16 steps per sample give 3 % balance
+        sets += ["solver.reduced_steps_per_sample=32"]
+    return ["--case", "pristine", *sum((["--set", s] for s in sets), []), "--quiet"]
 #: SIGKILLs per run before it is let finish
 N_KILLS = 6
 
@@ -39,9 +42,7 @@ def _next_command(out):
 
 @pytest.mark.parametrize("kind", ["explicit", "reduced"])
 def test_random_sigkills_then_continue_gives_the_uninterrupted_result(tmp_path, kind):
-    args = ARGS + ["--set", f'solver.kind="{kind}"']
-    if kind == "reduced":  # this short debond claps hard: 16 steps per sample give 3 % balance
-        args += ["--set", "solver.reduced_steps_per_sample=32"]  # (a refinement is not a kill)
+    args = _args(kind)
     ref = subprocess.run([sys.executable, "-m", "slipdamp", "run", *args, "--out",
                           str(tmp_path / "ref")], capture_output=True, text=True)
     assert ref.returncode == 0, ref.stderr
