@@ -43,17 +43,23 @@ def test_vtu_series_matches_the_records_and_renders(tmp_path):
     modes = meshio.read(tmp_path / "vtk" / "modes_open.vtu")
     assert any(k.startswith("mode_01_B1_") for k in modes.point_data)
 
-    # one frame, off screen: the deformed side view of the last snapshot
+    # one frame, off screen: the side view of the last snapshot, deformed and not;
+    # the two pictures differ only if the exported displacement moves the mesh
     m = meshio.read(tmp_path / "vtk" / entries[-1][1])
     u = m.point_data["displacement"]
-    scale = 0.2 * np.ptp(m.points[:, 0]) / max(np.abs(u).max(), 1e-30)
-    fig, ax = plt.subplots(figsize=(4, 2))
-    ax.scatter((m.points + scale * u)[:, 0], (m.points + scale * u)[:, 2], s=1)
-    ax.set(xlabel="x (m)", ylabel="z (m)")
-    fig.savefig(tmp_path / "frame.png", dpi=80)
-    img = plt.imread(tmp_path / "frame.png")
-    assert (img[..., :3] < 0.5).any()  # something was drawn
     assert np.abs(u[:, 2]).max() > 0
+    scale = 0.2 * np.ptp(m.points[:, 0]) / np.abs(u).max()
+    images = []
+    for k, factor in enumerate((0.0, scale)):
+        fig, ax = plt.subplots(figsize=(4, 2))
+        xyz = m.points + factor * u
+        ax.scatter(xyz[:, 0], xyz[:, 2], s=1)
+        ax.set(xlabel="x (m)", ylabel="z (m)", xlim=(-0.01, 0.11), ylim=(-0.03, 0.03))
+        fig.savefig(tmp_path / f"frame{k}.png", dpi=80)
+        plt.close(fig)
+        images.append(plt.imread(tmp_path / f"frame{k}.png"))
+    assert images[0].shape == images[1].shape
+    assert np.abs(images[0] - images[1]).max() > 0.5
 
 
 def test_field_snapshots_of_the_two_solvers_agree():

@@ -172,10 +172,7 @@ def _with_steps(cfg: Config, k: int) -> Config:
 
 
 def _recorded_steps(res_path: Path, cfg: Config) -> int:
-    import h5py
-
-    with h5py.File(res_path, "r", libver="latest", swmr=True) as f:
-        return int(f.attrs.get("steps_per_sample", cfg.solver.reduced_steps_per_sample))
+    return int(h5.attrs(res_path).get("steps_per_sample", cfg.solver.reduced_steps_per_sample))
 
 
 def _run_once(cfg, step_cfg, out, resume, model, progress, analyze, t_start) -> dict:
@@ -371,10 +368,7 @@ def summarize(cfg: Config, model: Model, problem, res_path: Path) -> dict:
 
 
 def _solver_details(res_path: Path) -> dict:
-    import h5py
-
-    with h5py.File(res_path, "r") as f:
-        return json.loads(f.attrs.get("solver_details", "{}"))
+    return json.loads(h5.attrs(res_path).get("solver_details", "{}"))
 
 
 def _finish(cfg, model, problem, out: Path, wall: float, integ: float, resumed: bool) -> dict:

@@ -9,6 +9,7 @@ so DIR/checkpoint.npz is always either the previous or the new complete state.
 from __future__ import annotations
 
 import zipfile
+from dataclasses import fields
 from pathlib import Path
 
 import numpy as np
@@ -21,7 +22,8 @@ from ..solver.explicit import State
 def save(path: Path, state, config_hash: str) -> None:
     with atomic_path(path) as tmp:
         with open(tmp, "wb") as fh:
-            np.savez(fh, config_hash=np.array(config_hash), **state.arrays())
+            arrays = {f.name: np.asarray(getattr(state, f.name)) for f in fields(state)}
+            np.savez(fh, config_hash=np.array(config_hash), **arrays)
 
 
 def load(path: Path, config_hash: str, state_type=State):
@@ -29,7 +31,9 @@ def load(path: Path, config_hash: str, state_type=State):
     try:
         with np.load(path) as d:
             found = str(d["config_hash"])
-            state = state_type.from_arrays(d)
+            kw = {f.name: np.array(d[f.name]) for f in fields(state_type)}
+            kw["step"], kw["sample"] = int(kw["step"]), int(kw["sample"])  # the two counters
+            state = state_type(**kw)
     except (OSError, ValueError, KeyError, zipfile.BadZipFile, EOFError) as exc:
         raise RunError(
             f"{path}: checkpoint unreadable ({exc}); run again with --overwrite"

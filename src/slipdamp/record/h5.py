@@ -102,6 +102,7 @@ class Writer:
     def __init__(self, path: Path, n_keep: int):
         self.path = path
         self.n = n_keep
+        self.failed = False
         self.f = h5py.File(path, "r+", libver="latest")
         self.f.swmr_mode = True
         # handles held open: a dataset released mid-append would report a failed
@@ -126,8 +127,6 @@ class Writer:
             ) from None
         self.n = n_new
         return n_new
-
-    failed = False
 
     def close(self) -> None:
         if self.f and not self.failed:  # HDF5 cannot close a file whose write failed
@@ -225,6 +224,12 @@ def mark_complete(path: Path, extra: dict) -> None:
         for k, v in extra.items():
             f.attrs[k] = v
         f.attrs["complete"] = True
+
+
+def attrs(path: Path) -> dict:
+    """The root attributes of a results file (readable while it is being written)."""
+    with h5py.File(path, "r", libver="latest", swmr=True) as f:
+        return dict(f.attrs)
 
 
 def is_complete(path: Path) -> bool:

@@ -11,7 +11,7 @@ chunks, or killed and resumed from a checkpoint, computes the same numbers.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.signal as sig
@@ -93,16 +93,6 @@ class State:
     fde_pair: np.ndarray
     zi: np.ndarray
     acc: np.ndarray
-
-    def arrays(self) -> dict[str, np.ndarray]:
-        return {f.name: np.asarray(getattr(self, f.name)) for f in fields(self)}
-
-    @staticmethod
-    def from_arrays(d) -> State:
-        kw = {f.name: np.array(d[f.name]) for f in fields(State)}
-        kw["step"] = int(kw["step"])
-        kw["sample"] = int(kw["sample"])
-        return State(**kw)
 
 
 #: the state type of this solver (checkpoints)

@@ -31,7 +31,7 @@ products with a few hundred rows.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.signal as sig
@@ -128,16 +128,6 @@ class ReducedState:
     zi: np.ndarray
     acc: np.ndarray
     stats: np.ndarray  # Newton: iterations, factorizations, unconverged steps, max residual
-
-    def arrays(self) -> dict[str, np.ndarray]:
-        return {f.name: np.asarray(getattr(self, f.name)) for f in fields(self)}
-
-    @staticmethod
-    def from_arrays(d) -> ReducedState:
-        kw = {f.name: np.array(d[f.name]) for f in fields(ReducedState)}
-        kw["step"] = int(kw["step"])
-        kw["sample"] = int(kw["sample"])
-        return ReducedState(**kw)
 
 
 #: the state type of this solver (checkpoints)
@@ -308,7 +298,7 @@ def initial_state(model: Model, p: ReducedProblem) -> ReducedState:
         state.pstate,
     )
     state.q[:] = (p.phi_y[:n_f].T @ state.phi) / p.omega2
-    x0 = rk.channels(p.area, state.phi, state.y, state.c_prev, 0.0)
+    x0 = rk.channels(p.area, state.phi, state.y, state.c_prev)
     x0[0] = kernel_force0(p)
     state.zi[:] = sig.sosfilt_zi(p.sos)[None, :, :] * x0[:, None, None]
     acc = state.acc

@@ -42,6 +42,7 @@ import numpy as np
 
 from ..contact.law import OPEN, STICK, book_work, pair_law, pair_tangent
 from ..excitation.signals import force
+from .kernel import _filter
 
 OK, NOT_FINITE = 0, 1
 
@@ -339,20 +340,20 @@ def static_solve(d_static, area, eps_n, eps_t_max, law, tol, max_iter,
 
 
 @numba.njit(cache=True)
-def channels(area, phi, y, c_prev, v_out):
+def channels(area, phi, y, c_prev):
     """Recorded signals at one step: F, u_out, v_out, g_T (2/pair), A tau (2/pair), p_N."""
     n = area.shape[0]
     x = np.empty(3 + 5 * n)
-    _channels(area, phi, y, c_prev, v_out, x)
+    _channels(area, phi, y, c_prev, x)
     return x
 
 
 @numba.njit(cache=True, inline="always")
-def _channels(area, phi, y, c_prev, v_out, x):
+def _channels(area, phi, y, c_prev, x):
     n = area.shape[0]
     x[0] = phi[3 * n]
     x[1] = y[3 * n + 2]
-    x[2] = v_out
+    x[2] = 0.0  # the output velocity: set by the caller
     for p in range(n):
         x[3 + 2 * p] = c_prev[p, 1]
         x[4 + 2 * p] = c_prev[p, 2]
@@ -370,23 +371,6 @@ def penalty_energy_c(c_prev, area, eps_n):
             pn = c_prev[p, 3] / area[p]
             e += 0.5 * c_prev[p, 3] * pn / eps_n[p] + c_prev[p, 6]
     return e
-
-
-@numba.njit(cache=True)
-def _filter(x, sos, zi, y):
-    n_sec = sos.shape[0]
-    for ch in range(x.shape[0]):
-        s = x[ch]
-        for k in range(n_sec):
-            out = sos[k, 0] * s + zi[ch, k, 0]
-            zi[ch, k, 0] = sos[k, 1] * s - sos[k, 4] * out + zi[ch, k, 1]
-            zi[ch, k, 1] = sos[k, 2] * s - sos[k, 5] * out
-            if abs(zi[ch, k, 0]) < 1e-200:
-                zi[ch, k, 0] = 0.0
-            if abs(zi[ch, k, 1]) < 1e-200:
-                zi[ch, k, 1] = 0.0
-            s = out
-        y[ch] = s
 
 
 @numba.njit(cache=True)
@@ -447,8 +431,7 @@ def _midpoint(dt, t_mid, exc, q, qd, phi, pstate, omega2, cdamp, h, phi_y, d_y, 
 
 
 @numba.njit(cache=True)
-def _accept(dt, F, q, qd, phi, y, omega2, cdamp, h, sv, phi_y, d_yT, m, n_m, qhat, r, y_new,
-            lam, dphi, st, now, pm, qmid, acc):
+def _accept(F, phi, y, h, phi_y, d_yT, m, n_m, qhat, y_new, lam, dphi, st, now, pm, qmid, acc):
     """Take the midpoint solution: forces, outputs, external work of the static part.
 
     Returns the static parts (outputs minus modal parts) of u_load, f_0 . u, u_out.
@@ -490,7 +473,7 @@ def _accept(dt, F, q, qd, phi, y, omega2, cdamp, h, sv, phi_y, d_yT, m, n_m, qha
 
 
 @numba.njit(cache=True)
-def _modes_to_end(dt, q, qd, phi, omega2, cdamp, sv, phi_y, m, n_m, pm, qmid, r, acc):
+def _modes_to_end(dt, q, qd, phi, cdamp, sv, phi_y, m, n_m, pm, qmid, r, acc):
     """q_n+1 = 2 q_mid - q_n, q'_n+1 = 2 q'_mid - q'_n; modal external and viscous work."""
     for i in range(n_m):
         a_mid = sv[i] * (pm[i] - r[i])
@@ -598,19 +581,18 @@ def run_chunk(
             stick_old = acc[11]
             w_static_old = acc[9]
             s_out_old = acc[6]
-            _channels(area, phi, y, c_prev, 0.0, x_old)
+            _channels(area, phi, y, c_prev, x_old)
             F = _midpoint(dt, t_n + 0.5 * dt, exc, q, qd, phi, pstate, omega2, cdamp, h, phi_y,
                           d_y, W, m, n_m, g_e, speed, c_prev, area, eps_n, eps_t_max, law, tol,
                           max_iter, qhat, r, y_new, g_hat, g, lam, dphi, D, loc, st, idx, stats,
                           work, J, was)
             s_load, s_f0, s_out = _accept(
-                dt, F, q, qd, phi, y, omega2, cdamp, h, sv, phi_y, d_yT, m, n_m, qhat, r,
-                y_new, lam, dphi, st, now, pm, qmid, acc,
+                F, phi, y, h, phi_y, d_yT, m, n_m, qhat, y_new, lam, dphi, st, now, pm, qmid, acc
             )
             if n > 0:
                 _commit(loc, st, y, area, g_e, c_prev, speed, pstate, dt, fde_pair, acc, counts)
             # ---- the record at t_n
-            _channels(area, phi, y, c_prev, 0.0, x)
+            _channels(area, phi, y, c_prev, x)
             for i in range(3, x.shape[0]):
                 x[i] = 0.5 * (x[i] + x_old[i])
             u_mod = 0.0
@@ -645,7 +627,7 @@ def run_chunk(
             acc[5] = s_load
             acc[6] = s_out
             acc[7] = s_f0
-            _modes_to_end(dt, q, qd, phi, omega2, cdamp, sv, phi_y, m, n_m, pm, qmid, r, acc)
+            _modes_to_end(dt, q, qd, phi, cdamp, sv, phi_y, m, n_m, pm, qmid, r, acc)
             step += 1
         rec_counts[s, 0] = counts[0]
         rec_counts[s, 1] = counts[1]
