@@ -86,32 +86,32 @@ def test_energy_balance_default_transverse_case(tmp_path):
     assert s["solver_details"]["unconverged_steps"] == 0
 
 
-def test_matches_the_explicit_solver_once_its_contact_chatter_is_damped(tmp_path):
-    """Short beam, 20 N sweep 300-3000 Hz, both solvers with beta = 1e-7 s.
+def test_matches_the_explicit_solver_with_its_numerical_damping(tmp_path):
+    """Short beam, 20 N sweep 300-3000 Hz: explicit and reduced, both with their defaults.
 
-    The explicit model's contact pairs chatter at the penalty frequency of the
-    lumped twin masses (~10^6 rad/s), which the reduced model, static above
-    its cut-off, does not have; beta = 1e-7 s damps that chatter (zeta ~ 0.05
-    there) and leaves the band below 5 kHz alone (zeta < 0.002).  The local
-    modes of this short debonded sublaminate reach well above the default
-    cut-off (0.75 x 12 kHz here), so the reduced model keeps modes to 40 kHz,
-    with the step that this needs (64 per sample: omega_max dt = 0.33).
-    Measured: FDE 14.89 vs 14.83 mJ (docs/reduced.md, validation).
+    The undamped explicit scheme's contact chatters; its default numerical
+    damping (solver/numerical_damping.py: zeta = 0.2 at omega_max, above
+    10 x f_end only) removes the chatter and leaves the band alone, so the
+    reduced solver, which has neither, is compared as it is.  The local modes
+    of this short debonded sublaminate reach well above the default cut-off
+    (0.75 x 12 kHz here), so the reduced model keeps modes to 40 kHz, with the
+    step that this needs (64 per sample: omega_max dt = 0.33).  Measured
+    (docs/reduced.md, validation): FDE 14.78 mJ explicit, 14.70 reduced
+    (-0.6 %), load-point displacement rms difference 0.34 %.  The undamped
+    explicit scheme gives 12.27 mJ (+20 % for the reduced) and 0.70 %: both
+    asserts fail.
     """
-    base = SHORT + [DEBOND, "excitation.amplitude_n=20", "solver.rayleigh_beta_s=1e-7"]
-    base += sweep(0.04, 300, 3000)
+    base = SHORT + [DEBOND, "excitation.amplitude_n=20"] + sweep(0.04, 300, 3000)
+    e = run(case_config("pristine", base), tmp_path / "explicit", progress=False, analyze=False)
     fine = ["solver.mode_cutoff_hz=40000", "solver.reduced_steps_per_sample=64"]
-    out = {}
-    for kind, extra in (("explicit", []), ("reduced", fine)):
-        cfg = case_config("pristine", base + extra + [f'solver.kind="{kind}"'])
-        out[kind] = run(cfg, tmp_path / kind, progress=False, analyze=False)
-    e, r = out["explicit"], out["reduced"]
+    red = base + fine + ['solver.kind="reduced"']
+    r = run(case_config("pristine", red), tmp_path / "reduced", progress=False, analyze=False)
     assert e["fde_j"] > 1e-3
-    assert r["fde_j"] == pytest.approx(e["fde_j"], rel=0.05)
+    assert r["fde_j"] == pytest.approx(e["fde_j"], rel=0.03)
     a = h5.read(tmp_path / "explicit" / "results.h5", ["response/displacement"])
     b = h5.read(tmp_path / "reduced" / "results.h5", ["response/displacement"])
     x, y = a["response/displacement"], b["response/displacement"]
-    assert np.sqrt(np.mean((x - y) ** 2)) < 0.03 * np.sqrt(np.mean(x**2))
+    assert np.sqrt(np.mean((x - y) ** 2)) < 0.005 * np.sqrt(np.mean(x**2))
 
 
 def test_chunks_checkpoint_and_reruns_are_bit_identical(tmp_path):

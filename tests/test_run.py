@@ -237,3 +237,47 @@ def test_rayleigh_damping_is_booked_separately(tmp_path):
     e = h5.read(tmp_path / "damped" / "results.h5", ["energy/viscous", "energy/external_work"])
     assert e["energy/viscous"][-1] > 0.05 * e["energy/external_work"].max()
     assert s["energy_balance_error"] < 1e-6  # linear model: the balance is exact
+
+
+def test_numerical_damping_gives_the_highest_mode_its_fraction_of_critical():
+    """The explicit solver's default numerical damping at omega_max, through prepare.
+
+    The model's highest mode, started alone, must decay with
+    zeta = 0.2 omega^2 / (omega^2 + omega_c^2) = 0.1994 (default corner 50 kHz,
+    solver/numerical_damping.py): its energy KE + SE as exp(-2 zeta omega_max t).
+    The step is made small (omega dt = 0.07) so that central difference's own
+    error in the decay rate stays near 1e-3; the fit stops three decades down,
+    before the low-pass state's slow tail (a transient of this impulsive start).
+    Measured 0.1966.  3 % catches a wrong factor in beta_num = 2 zeta / omega_max
+    or a damping force left out of the step; tests/test_numerical_damping.py
+    checks the law below omega_max.
+    """
+    from scipy.sparse.linalg import eigsh
+
+    from slipdamp.solver import explicit
+
+    cfg = case_config("pristine", SHORT + [
+        "debond=[]", "excitation.amplitude_n=1e-30", "solver.time_step_safety=0.05",
+        "output.sample_rate_hz=2e7", "excitation.duration_s=1e-5"])
+    model = build_model(cfg)
+    problem = explicit.prepare(cfg, model)
+    w = problem.omega_max
+    assert problem.beta_numerical == pytest.approx(0.4 / w, rel=1e-12)
+    assert problem.numerical_corner_hz == 50000.0
+    free = model.free_dofs
+    s = 1.0 / np.sqrt(model.mass[free])
+    A = (model.K[free][:, free].multiply(s[:, None])).multiply(s[None, :]).tocsr()
+    w2, q = eigsh(A, k=1, which="LA", tol=1e-10)
+    assert np.sqrt(w2[0]) == pytest.approx(w, rel=1e-6)
+    state = explicit.initial_state(model, problem)
+    state.u[free] = 1e-9 * s * q[:, 0]
+    state.acc[9] = 0.5 * state.u @ (model.K @ state.u)  # stored energy at t = 0
+    rec = explicit.advance(problem, state, problem.n_samples)
+    t = np.arange(len(rec.energy)) / problem.sample_rate
+    e = rec.energy[:, 0] + rec.energy[:, 1]
+    keep = (e > 1e-3 * e[1]) & (t > 0)
+    slope = np.polyfit(t[keep], np.log(e[keep]), 1)[0]
+    wc = 2 * np.pi * 50000.0
+    assert -slope / (2 * w) == pytest.approx(0.2 * w**2 / (w**2 + wc**2), rel=0.03)
+    viscous = rec.energy[-1, 5]
+    assert viscous == pytest.approx(e[0] - e[-1], rel=1e-2)  # what it removed is booked

@@ -132,6 +132,13 @@ class Solver(_Section):
     #: Rayleigh damping C = alpha M + beta K (off by default: the paper isolates friction)
     rayleigh_alpha_per_s: Annotated[float, Field(ge=0)] = 0.0
     rayleigh_beta_s: Annotated[float, Field(ge=0)] = 0.0
+    #: explicit solver only: numerical damping beta_num K (v - vbar), this fraction of
+    #: critical at omega_max, acting above numerical_damping_above_hz only (vbar: the
+    #: velocity low-passed there); it removes the undamped scheme's contact chatter
+    #: (solver/numerical_damping.py, docs/reduced.md "The explicit reference")
+    numerical_damping_ratio: Annotated[float, Field(ge=0, lt=1)] = 0.2
+    #: corner of that high-pass; default (None) 10 x f_end_hz; 0 = plain beta_num K v
+    numerical_damping_above_hz: Annotated[float, Field(ge=0)] | None = None
     #: reduced solver: modes of the open interface kept up to this frequency;
     #: default (None) 0.75 x the record's sample rate (3 x f_end at the default rate)
     mode_cutoff_hz: PositiveFloat | None = None

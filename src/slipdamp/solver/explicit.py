@@ -25,6 +25,7 @@ from ..errors import RunError
 from ..excitation import Excitation, excitation_from_config
 from ..model import Model
 from . import kernel
+from .numerical_damping import corner_hz, lowpass_coefficient, numerical_beta
 from .stability import contact_springs, courant_increment, omega_max, stable_increment
 
 #: order of the Butterworth anti-alias filter applied at every explicit step
@@ -49,6 +50,9 @@ class ExplicitProblem:
     exc: Excitation
     alpha: float
     beta: float
+    beta_numerical: float  # numerical damping beta_num K (v - vbar)
+    lowpass_a: float  # vbar += lowpass_a (v - vbar) each step
+    numerical_corner_hz: float
     lower: np.ndarray
     upper: np.ndarray
     area: np.ndarray
@@ -93,6 +97,7 @@ class State:
     fde_pair: np.ndarray
     zi: np.ndarray
     acc: np.ndarray
+    vbar: np.ndarray  # low-passed velocity of the numerical damping
 
 
 #: the state type of this solver (checkpoints)
@@ -106,7 +111,11 @@ def field_snapshot(problem: ExplicitProblem, state: State) -> tuple[np.ndarray, 
 
 def describe(problem: ExplicitProblem, state: State) -> dict:
     """Solver-specific figures for the summary (the stability figures are top-level)."""
-    return {"capped_pair_steps": int(state.acc[3])}
+    return {
+        "capped_pair_steps": int(state.acc[3]),
+        "numerical_damping_beta_s": problem.beta_numerical,
+        "numerical_damping_above_hz": problem.numerical_corner_hz,
+    }
 
 
 def block_table(K: sp.csr_matrix) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -148,13 +157,16 @@ def prepare(cfg: Config, model: Model) -> ExplicitProblem:
     k_pair = cp.eps_n * pairs.area
     w_max = omega_max(model, k_pair)
     s = cfg.solver
-    dt_stable = stable_increment(w_max, s.rayleigh_alpha_per_s, s.rayleigh_beta_s)
+    beta_num = numerical_beta(s.numerical_damping_ratio, w_max)
+    # at omega_max the high-pass lets all of beta_num through
+    dt_stable = stable_increment(w_max, s.rayleigh_alpha_per_s, s.rayleigh_beta_s + beta_num)
     fs = cfg.sample_rate_hz
     steps_per_sample = max(1, math.ceil(1.0 / (fs * s.time_step_safety * dt_stable)))
     dt = 1.0 / (fs * steps_per_sample)  # at most safety x dt_stable, sampling exact
     n_samples = int(round(cfg.excitation.duration_s * fs)) + 1
     fc = cfg.output.antialias_hz if cfg.output.antialias_hz else 0.35 * fs
     sos = sig.butter(FILTER_ORDER, fc, btype="low", fs=1.0 / dt, output="sos")
+    f_c = corner_hz(s.numerical_damping_above_hz, cfg.excitation.f_end_hz)
 
     minv = 1.0 / model.mass
     minv[model.fixed_dofs] = 0.0
@@ -175,6 +187,9 @@ def prepare(cfg: Config, model: Model) -> ExplicitProblem:
         exc=excitation_from_config(cfg),
         alpha=s.rayleigh_alpha_per_s,
         beta=s.rayleigh_beta_s,
+        beta_numerical=beta_num,
+        lowpass_a=lowpass_coefficient(f_c, dt),
+        numerical_corner_hz=f_c,
         lower=pairs.lower.astype(np.int64),
         upper=pairs.upper.astype(np.int64),
         area=pairs.area.copy(),
@@ -250,6 +265,7 @@ def initial_state(model: Model, problem: ExplicitProblem) -> State:
         fde_pair=np.zeros(n),
         zi=np.ascontiguousarray(zi),
         acc=acc,
+        vbar=np.zeros(model.n_dofs),
     )
 
 
@@ -314,6 +330,8 @@ def advance(problem: ExplicitProblem, state: State, n_samples: int) -> Records:
         p.exc.params(),
         p.alpha,
         p.beta,
+        p.beta_numerical,
+        p.lowpass_a,
         p.lower,
         p.upper,
         p.area,
@@ -334,6 +352,7 @@ def advance(problem: ExplicitProblem, state: State, n_samples: int) -> Records:
         state.fde_pair,
         state.zi,
         state.acc,
+        state.vbar,
         rec.filtered,
         rec.energy,
         rec.state,

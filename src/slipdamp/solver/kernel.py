@@ -2,9 +2,12 @@
 
 One call advances ``n_samples * steps_per_sample`` steps and returns to
 Python only for output, progress and checkpoints.  Step n (t = n dt), lumped
-mass M, Rayleigh damping C = alpha M + beta K, contact forces f_c::
+mass M, Rayleigh damping alpha M + beta K, numerical damping beta_num K of the
+velocity's high-frequency part (solver/explicit.py: numerical_damping), contact
+forces f_c::
 
-    a_n       = M^-1 (F(t_n) + f_0 + f_c(u_n, v_n-1/2) - K u_n - C v_n-1/2)
+    f_d       = (alpha M + beta K) v_n-1/2 + beta_num K (v_n-1/2 - vbar_n-1/2)
+    a_n       = M^-1 (F(t_n) + f_0 + f_c(u_n, v_n-1/2) - K u_n - f_d)
     v_n+1/2   = v_n-1/2 + dt a_n
     u_n+1     = u_n + dt v_n+1/2
 
@@ -21,7 +24,7 @@ Energies (J) at step n::
     KE_n   = 1/2 v_n-1/2 . M v_n+1/2         kinetic
     SE_n   = 1/2 u_n . K u_n                 strain
     W_ext  = sum_j 1/2 (F_j-1 + F_j) . (u_j - u_j-1) + f_0 . (u_n - u_0)
-    E_v    = sum_j 1/2 (C v_j-1/2 + C v_j+1/2) ... (trapezoid, see _advance)
+    E_v    = sum_j 1/2 dt f_d,j . (v_j-1/2 + v_j+1/2)   (trapezoid, see _advance)
     FDE    = sum_j sum_p [1/2 A (tau_j-1 + tau_j) . (g_T,j - g_T,j-1) - d(A tau . g_e / 2)]
              friction work: the work of the friction forces on the structure that
              is not stored in the elastic slip, in steps that end in slip
@@ -72,12 +75,44 @@ def _row_product(indptr, indices, block_id, table, x, i):
     return f0, f1, f2
 
 
+@numba.njit(cache=True, inline="always")
+def _row_products(indptr, indices, block_id, table, u, v, vbar, c_v, c_bar, i):
+    """Block row i of K u and of K (c_v v - c_bar vbar) in one pass over the row's blocks."""
+    f0 = 0.0
+    f1 = 0.0
+    f2 = 0.0
+    g0 = 0.0
+    g1 = 0.0
+    g2 = 0.0
+    for jj in range(indptr[i], indptr[i + 1]):
+        j = 3 * indices[jj]
+        b = 9 * block_id[jj]
+        k0, k1, k2 = table[b], table[b + 1], table[b + 2]
+        k3, k4, k5 = table[b + 3], table[b + 4], table[b + 5]
+        k6, k7, k8 = table[b + 6], table[b + 7], table[b + 8]
+        x0, x1, x2 = u[j], u[j + 1], u[j + 2]
+        y0 = c_v * v[j] - c_bar * vbar[j]
+        y1 = c_v * v[j + 1] - c_bar * vbar[j + 1]
+        y2 = c_v * v[j + 2] - c_bar * vbar[j + 2]
+        f0 += k0 * x0 + k1 * x1 + k2 * x2
+        f1 += k3 * x0 + k4 * x1 + k5 * x2
+        f2 += k6 * x0 + k7 * x1 + k8 * x2
+        g0 += k0 * y0 + k1 * y1 + k2 * y2
+        g1 += k3 * y0 + k4 * y1 + k5 * y2
+        g2 += k6 * y0 + k7 * y1 + k8 * y2
+    return f0, f1, f2, g0, g1, g2
+
+
 @numba.njit(parallel=True, cache=True)
 def _advance(
-    indptr, indices, block_id, table, u, v, u_new, v_new, minv, mass, rhs, alpha, beta, dt
+    indptr, indices, block_id, table, u, v, u_new, v_new, minv, mass, rhs, alpha, beta,
+    beta_num, vbar, a_lp, dt
 ):
     """One central-difference update of all nodes.
 
+    Damping force f_d = alpha M v + beta K v + beta_num K (v - vbar): Rayleigh
+    damping and the numerical damping of the velocity above its low-passed
+    part vbar, which is then advanced, vbar += a_lp (v_n+1/2 - vbar).
     Returns SE_n, KE_n, the viscous work dt f_d . v_n of this step and its
     second half 1/2 dt f_d . v_n+1/2 (to end the trapezoid sum at t_n).
     """
@@ -86,17 +121,24 @@ def _advance(
     ke = 0.0
     e_visc = 0.0
     e_half = 0.0
-    damped = alpha > 0.0 or beta > 0.0
+    stiff = beta > 0.0 or beta_num > 0.0
+    damped = alpha > 0.0 or stiff
+    c_v = beta + beta_num
     for i in prange(n_nodes):
-        f = _row_product(indptr, indices, block_id, table, u, i)
-        g = (0.0, 0.0, 0.0)
-        if beta > 0.0:
-            g = _row_product(indptr, indices, block_id, table, v, i)
+        if stiff:
+            f0, f1, f2, g0, g1, g2 = _row_products(
+                indptr, indices, block_id, table, u, v, vbar, c_v, beta_num, i
+            )
+        else:
+            f0, f1, f2 = _row_product(indptr, indices, block_id, table, u, i)
+            g0, g1, g2 = 0.0, 0.0, 0.0
+        f = (f0, f1, f2)
+        g = (g0, g1, g2)
         for c in range(3):
             d = 3 * i + c
             fd = 0.0
             if damped:
-                fd = alpha * mass[d] * v[d] + beta * g[c]
+                fd = alpha * mass[d] * v[d] + g[c]
             vn = v[d] + dt * minv[d] * (rhs[d] - f[c] - fd)
             v_new[d] = vn
             u_new[d] = u[d] + dt * vn
@@ -105,6 +147,9 @@ def _advance(
             if damped:
                 e_visc += dt * fd * 0.5 * (v[d] + vn)
                 e_half += 0.5 * dt * fd * vn
+    if a_lp > 0.0:
+        for d in prange(vbar.shape[0]):
+            vbar[d] += a_lp * (v_new[d] - vbar[d])
     return se, ke, e_visc, e_half
 
 
@@ -154,6 +199,8 @@ def run_chunk(
     exc,
     alpha,
     beta,
+    beta_num,
+    a_lp,
     # contact
     lower,
     upper,
@@ -177,6 +224,7 @@ def run_chunk(
     fde_pair,
     zi,
     acc,
+    vbar,
     # records (out), one row per sample
     rec_filtered,
     rec_energy,
@@ -262,7 +310,8 @@ def run_chunk(
             acc[0] += 0.5 * (F + acc[4]) * du
             acc[4] = F
             se, ke, e_visc, e_half = _advance(
-                indptr, indices, block_id, table, cu, cv, nu, nv, minv, mass, rhs, alpha, beta, dt
+                indptr, indices, block_id, table, cu, cv, nu, nv, minv, mass, rhs, alpha, beta,
+                beta_num, vbar, a_lp, dt
             )
             acc[1] += e_visc
 

@@ -44,7 +44,10 @@ def omega_max(model: Model, k_pair: np.ndarray | None = None) -> float:
     free = model.free_dofs
     s = 1.0 / np.sqrt(model.mass[free])
     A = sp.diags(s) @ K[free][:, free] @ sp.diags(s)
-    w2 = eigsh(A, k=1, which="LA", tol=1e-8, return_eigenvectors=False, maxiter=5000)[0]
+    # a fixed start vector: ARPACK's random one would make omega_max, and with it the
+    # numerical damping beta_num = 2 zeta / omega_max, differ between runs in the last bits
+    v0 = np.ones(A.shape[0])
+    w2 = eigsh(A, k=1, which="LA", tol=1e-8, v0=v0, return_eigenvectors=False, maxiter=5000)[0]
     return float(np.sqrt(w2))
 
 
