@@ -10,7 +10,9 @@ Measures, in the same process and on the same model:
 Prints us/step, the number of steps and the projected wall time of the full
 2-s sweep.  Usage::
 
-    python benchmarks/explicit_step.py [--samples 400] [--case transverse-20]
+    python benchmarks/explicit_step.py [--samples 400] [--case transverse-20] [--set KEY=VALUE]
+
+(``--set solver.numerical_damping_ratio=0`` times the undamped scheme.)
 """
 
 from __future__ import annotations
@@ -47,9 +49,10 @@ def main() -> None:
     ap.add_argument("--case", default="transverse-20")
     ap.add_argument("--samples", type=int, default=400, help="output samples to time")
     ap.add_argument("--baseline-steps", type=int, default=20000)
+    ap.add_argument("--set", action="append", default=[], help="KEY=VALUE override, repeatable")
     args = ap.parse_args()
 
-    cfg = case_config(args.case)
+    cfg = case_config(args.case, args.set)
     model = build_model(cfg)
     problem = prepare(cfg, model)
     state = initial_state(model, problem)
