@@ -28,8 +28,8 @@ explicit reference").  The reduced solver, static above its cut-off, has no
 such modes.  Plain stiffness-proportional damping with 6 % at omega_max
 removes the chatter in the 40-Hz test but leaves part of it on the full sweep
 (FDE 12 % low) and on the 100-mm test beam (8 % low), and it damps the band
-(FDE -7 % to -20 % in the reduced model); 20 % above the high-pass corner does
-neither.
+(FDE -7 % to -20 % in the reduced model).  20 % above the high-pass corner
+removes it in both tests and leaves the band alone.
 
 Cost: a larger stable step reduction, dt_stable x (sqrt(1 + zeta^2) - zeta) =
 0.82 for zeta = 0.2, and the product K (v - vbar) beside K u in each step.
