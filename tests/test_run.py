@@ -280,4 +280,5 @@ def test_numerical_damping_gives_the_highest_mode_its_fraction_of_critical():
     wc = 2 * np.pi * 50000.0
     assert -slope / (2 * w) == pytest.approx(0.2 * w**2 / (w**2 + wc**2), rel=0.03)
     viscous = rec.energy[-1, 5]
-    assert viscous == pytest.approx(e[0] - e[-1], rel=1e-2)  # what it removed is booked
+    # what it removed is booked: the balance of a linear model is exact (measured 2e-15)
+    assert viscous == pytest.approx(e[0] - e[-1], rel=1e-9)

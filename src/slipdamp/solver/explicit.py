@@ -188,7 +188,8 @@ def prepare(cfg: Config, model: Model) -> ExplicitProblem:
         alpha=s.rayleigh_alpha_per_s,
         beta=s.rayleigh_beta_s,
         beta_numerical=beta_num,
-        lowpass_a=lowpass_coefficient(f_c, dt),
+        # without numerical damping vbar is unused: no low-pass to advance each step
+        lowpass_a=lowpass_coefficient(f_c, dt) if beta_num > 0 else 0.0,
         numerical_corner_hz=f_c,
         lower=pairs.lower.astype(np.int64),
         upper=pairs.upper.astype(np.int64),

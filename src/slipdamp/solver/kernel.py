@@ -3,7 +3,7 @@
 One call advances ``n_samples * steps_per_sample`` steps and returns to
 Python only for output, progress and checkpoints.  Step n (t = n dt), lumped
 mass M, Rayleigh damping alpha M + beta K, numerical damping beta_num K of the
-velocity's high-frequency part (solver/explicit.py: numerical_damping), contact
+velocity's high-frequency part (solver/numerical_damping.py), contact
 forces f_c::
 
     f_d       = (alpha M + beta K) v_n-1/2 + beta_num K (v_n-1/2 - vbar_n-1/2)
