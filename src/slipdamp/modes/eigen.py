@@ -82,7 +82,10 @@ def solve_modes(
     mr = T.T @ model.mass
     n_modes = min(n_modes, Kr.shape[0] - 2)
     sigma = -((2 * np.pi * f_shift_hz) ** 2)
-    w2, q = eigsh(Kr, k=n_modes, M=sp.diags(mr).tocsc(), sigma=sigma, which="LM")
+    # a fixed start vector: ARPACK's random one made the frequencies differ between
+    # runs by up to ~1e-6 on extreme fuzzed beams
+    v0 = np.ones(Kr.shape[0])
+    w2, q = eigsh(Kr, k=n_modes, M=sp.diags(mr).tocsc(), sigma=sigma, which="LM", v0=v0)
     order = np.argsort(w2)
     w2, q = w2[order], q[:, order]
     q /= np.sqrt(np.einsum("ij,i,ij->j", q, mr, q))
