@@ -4,9 +4,12 @@ Each ``--pair LABEL EXPLICIT_DIR REDUCED_DIR`` names two finished runs of the
 same case (``slipdamp run ... --out DIR``, analysed).  Prints a markdown
 table of every metric of issue 6 -- FRF peaks, FDE, eta_1..6, energy
 balance -- with the relative differences and whether each meets its goal
-(peaks 1 %, FDE 10 %, eta_n 15 % or within 0.02 x max |eta_n|), and writes
-an overlay of the time histories (output displacement envelope and FDE)
-to ``--figure``.  Usage::
+(peaks 1 %, FDE 10 %, eta_n 15 % or within 0.02 x max |eta_n|), then the
+rest of the energy book, which is not a goal but tells where a FDE gap
+went: the stick-branch work, the viscous work (the explicit solver's
+numerical damping is booked there) and all three losses together.  Writes
+an overlay of the time histories (output displacement envelope; FDE and all
+losses) to ``--figure``.  Usage::
 
     python benchmarks/reduced_validation.py --pair default EXP RED [--pair ...] \
         --figure docs/figures/reduced_validation.png
@@ -28,7 +31,15 @@ PEAKS = ("B1", "B2", "T1", "B3")
 
 
 def _summary(d: Path) -> dict:
-    return json.loads((d / "summary.json").read_text())
+    s = json.loads((d / "summary.json").read_text())
+    rec = h5.read(d / "results.h5", ["energy/viscous"])
+    s["viscous_j"] = float(rec["energy/viscous"][-1])
+    return s
+
+
+def losses(s: dict) -> float:
+    """All dissipated energy (J): FDE + stick-branch work + viscous work."""
+    return s["fde_j"] + s["stick_loss_j"] + s["viscous_j"]
 
 
 def rows(label: str, e: dict, r: dict) -> list[str]:
@@ -50,6 +61,12 @@ def rows(label: str, e: dict, r: dict) -> list[str]:
     out.append(f"| {label} | energy balance | {100 * e['energy_balance_error']:.3f} % | "
                f"{100 * r['energy_balance_error']:.3f} % | | "
                f"{'yes' if r['energy_balance_error'] < 0.005 else 'NO'} |")
+    for name, fe, fr in (("stick-branch work (mJ)", e["stick_loss_j"], r["stick_loss_j"]),
+                         ("viscous work (mJ)", e["viscous_j"], r["viscous_j"])):
+        out.append(f"| {label} | {name} | {1e3 * fe:.3f} | {1e3 * fr:.3f} | | (no goal) |")
+    fe, fr = losses(e), losses(r)
+    out.append(f"| {label} | all losses (mJ) | {1e3 * fe:.3f} | {1e3 * fr:.3f} | "
+               f"{100 * (fr / fe - 1):+.1f} % | (no goal) |")
     out.append(f"| {label} | wall time (s) | {e['wall_time_s']:.0f} | {r['wall_time_s']:.0f} | "
                f"{e['wall_time_s'] / r['wall_time_s']:.1f}x | |")
     return out
@@ -76,17 +93,20 @@ def main() -> None:
     with style():
         fig, axes = plt.subplots(len(args.pair), 2, figsize=(11, 2.8 * len(args.pair)),
                                  squeeze=False, layout="constrained")
-    names = ["time", "response/displacement", "energy/friction"]
+    names = ["time", "response/displacement", "energy/friction", "energy/stick_loss",
+             "energy/viscous"]
     for i, (label, de, dr) in enumerate(args.pair):
-        for d, kind, ls in ((de, "explicit", "-"), (dr, "reduced", "--")):
+        for d, kind, ls, c in ((de, "explicit", "-", "C0"), (dr, "reduced", "--", "C1")):
             rec = h5.read(Path(d) / "results.h5", names)
             t = rec["time"]
             n = 200
             axes[i, 0].semilogy(t[: len(t) // n * n : n], envelope(rec[names[1]], n) * 1e3,
-                                ls, label=kind)
-            axes[i, 1].plot(t, rec[names[2]] * 1e3, ls, label=kind)
+                                ls, color=c, label=kind)
+            axes[i, 1].plot(t, rec[names[2]] * 1e3, ls, color=c, label=f"{kind}: FDE")
+            axes[i, 1].plot(t, sum(rec[k] for k in names[2:]) * 1e3, ls, color=c, lw=0.8,
+                            alpha=0.6, label=f"{kind}: FDE + stick + viscous")
         axes[i, 0].set(xlabel="time (s)", ylabel="|u_out| envelope (mm)", title=label)
-        axes[i, 1].set(xlabel="time (s)", ylabel="FDE (mJ)", title=label)
+        axes[i, 1].set(xlabel="time (s)", ylabel="dissipated energy (mJ)", title=label)
         axes[i, 0].legend()
         axes[i, 1].legend()
     for p in save_figure(fig, args.figure, formats=("png",)):
