@@ -82,6 +82,9 @@ class Contact(_Section):
     #: 0.1 resolves each open/close event with enough steps that the energy
     #: balance stays below 0.5 % (1.0 gave 6.9 %; docs/contact.md)
     penalty_scale: PositiveFloat = 0.1
+    #: cap of the stick stiffness eps_T,max = stick_penalty_scale * E / h (per unit
+    #: area); default (None) the normal penalty's scale, so eps_T,max = eps_N
+    stick_penalty_scale: PositiveFloat | None = None
     #: uniform pressure pressing the layers together on every debonded pair
     clamping_pressure_mpa: Annotated[float, Field(ge=0)] = 0.0
 

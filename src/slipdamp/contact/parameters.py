@@ -14,11 +14,15 @@ computed with it included).
 Tangential penalty (paper Eqs 12-13) with elastic slip gamma_crit
 (ABAQUS's penalty friction)::
 
-    eps_T = min(mu p_N / gamma_crit, eps_T_max),      eps_T_max = eps_N
+    eps_T = min(mu p_N / gamma_crit, eps_T_max),  eps_T_max = stick_penalty_scale * E / h
 
-The cap eps_T_max = eps_N keeps the stick spring no stiffer than the normal
-spring, which the stable increment already accounts for in all three
-directions: the stick stiffness never lowers dt.  Where the cap acts the
+By default ``stick_penalty_scale`` is ``penalty_scale``, so eps_T_max = eps_N.
+A softer normal penalty can keep the stick cap where it was with
+``contact.stick_penalty_scale``: the cap sets how stiff a stuck interface is
+in shear, the normal penalty how abrupt a closing is (docs/reduced.md,
+"Where the FDE difference goes").  The stable increment puts the larger of
+the two on every pair in all three directions, so the stick stiffness never
+lowers dt.  Where the cap acts the
 elastic range is mu p_N / eps_T_max > gamma_crit; the solver counts those
 pair-steps (``capped``) so the run reports it.
 
@@ -77,7 +81,9 @@ def contact_parameters(cfg: Config, model: Model) -> ContactParameters:
     """Resolve the contact parameters of a run from its config and model."""
     c = cfg.contact
     below, above = adjacent_heights(model)
-    eps_n = c.penalty_scale * model.material.E / np.minimum(below, above)
+    e_over_h = model.material.E / np.minimum(below, above)
+    eps_n = c.penalty_scale * e_over_h
+    stick = c.penalty_scale if c.stick_penalty_scale is None else c.stick_penalty_scale
     lc = characteristic_length(model)
     if c.elastic_slip_fraction is not None:
         gamma = c.elastic_slip_fraction * lc
@@ -86,7 +92,7 @@ def contact_parameters(cfg: Config, model: Model) -> ContactParameters:
         gamma *= 1e-3
     return ContactParameters(
         eps_n=eps_n,
-        eps_t_max=eps_n.copy(),
+        eps_t_max=stick * e_over_h,
         gamma_crit=float(gamma),
         mu_static=c.mu_s,
         mu_dynamic=c.mu_d,

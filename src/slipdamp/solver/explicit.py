@@ -154,7 +154,8 @@ def prepare(cfg: Config, model: Model) -> ExplicitProblem:
     """Assemble the explicit problem: BSR stiffness, stable dt, filter, load, contact arrays."""
     cp = contact_parameters(cfg, model)
     pairs = model.pairs
-    k_pair = cp.eps_n * pairs.area
+    # the stiffest spring a pair can put between its twins, in x, y and z
+    k_pair = np.maximum(cp.eps_n, cp.eps_t_max) * pairs.area
     w_max = omega_max(model, k_pair)
     s = cfg.solver
     beta_num = numerical_beta(s.numerical_damping_ratio, w_max)
