@@ -20,9 +20,9 @@ By default ``stick_penalty_scale`` is ``penalty_scale``, so eps_T_max = eps_N.
 A softer normal penalty can keep the stick cap where it was with
 ``contact.stick_penalty_scale``: the cap sets how stiff a stuck interface is
 in shear, the normal penalty how abrupt a closing is (docs/reduced.md,
-"Where the FDE difference goes").  The stable increment puts the larger of
-the two on every pair in all three directions, so the stick stiffness never
-lowers dt.  Where the cap acts the
+"The normal penalty").  The stable increment holds eps_N A along the normal
+and eps_T_max A along the tangents of every pair, so no contact state lowers
+dt; the static preload is solved with the same springs (stuck, closed).  Where the cap acts the
 elastic range is mu p_N / eps_T_max > gamma_crit; the solver counts those
 pair-steps (``capped``) so the run reports it.
 

@@ -23,24 +23,33 @@ from scipy.sparse.linalg import eigsh
 from ..model import Model
 
 
-def contact_springs(model: Model, k_pair: np.ndarray) -> sp.csr_matrix:
-    """Stiffness of springs k_pair (N/m) between each pair's twins in x, y and z."""
+def contact_springs(
+    model: Model, k_pair: np.ndarray, k_tangent: np.ndarray | None = None
+) -> sp.csr_matrix:
+    """Springs between each pair's twins (N/m): k_pair along the normal z, k_tangent
+    (default k_pair) along the tangents x and y (the interface normal is +z)."""
     n = model.n_dofs
     lo, up = model.pairs.lower, model.pairs.upper
+    kt = k_pair if k_tangent is None else k_tangent
     rows, cols, vals = [], [], []
-    for c in range(3):
+    for c, k in ((0, kt), (1, kt), (2, k_pair)):
         a, b = 3 * lo + c, 3 * up + c
         rows += [a, b, a, b]
         cols += [a, b, b, a]
-        vals += [k_pair, k_pair, -k_pair, -k_pair]
+        vals += [k, k, -k, -k]
     return sp.csr_matrix(
         (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n)
     )
 
 
-def omega_max(model: Model, k_pair: np.ndarray | None = None) -> float:
+def omega_max(
+    model: Model, k_pair: np.ndarray | None = None, k_tangent: np.ndarray | None = None
+) -> float:
     """Largest circular frequency (rad/s) of the clamped model with contact springs."""
-    K = model.K if k_pair is None or k_pair.size == 0 else model.K + contact_springs(model, k_pair)
+    if k_pair is None or k_pair.size == 0:
+        K = model.K
+    else:
+        K = model.K + contact_springs(model, k_pair, k_tangent)
     free = model.free_dofs
     s = 1.0 / np.sqrt(model.mass[free])
     A = sp.diags(s) @ K[free][:, free] @ sp.diags(s)
