@@ -302,14 +302,17 @@ def test_ccx_transient_pristine_sweep_through_b1(tmp_path):
 def test_ccx_contact_follows_the_debonded_sweep(tmp_path):
     """ccx's frictional face-to-face contact (mu 1.1) on the debonded beam.
 
-    Measured: it runs the whole sweep (268 increments); load point 0.58 % rms
-    from ours; 13.5 % of the pair samples closed (ours 9.9 %); largest overlap
-    15 nm (our penalty penetration at the largest pressure, 15 kPa: 4.4 nm).
-    ccx's open limit overlaps by 252 nm with 45 % of the samples closed, and
-    fails both checks.  At 1 N the load point hardly feels the contact: the
-    open limit is 0.32 % from our contact run.
+    At the element-scale normal penalty 0.1 (the stick cap's default): with the
+    default soft normal penalty 0.001, with or without the stick cap softened
+    to it, ccx's implicit contact stops with "too many cutbacks" (docs/interop.md).
+    Measured: it runs the whole sweep; load point 0.39 % rms from ours; 13.5 %
+    of the pair samples closed (ours 17.4 %); largest overlap 15 nm (our
+    penalty penetration at the largest pressure, 15 kPa: 4.4 nm).  ccx's open
+    limit overlaps by 252 nm with 45 % of the samples closed, and fails both
+    checks.  At 1 N the load point hardly feels the contact: the open limit is
+    0.32 % from our contact run.
     """
-    cfg = case_config("pristine", SHORT + [DEBOND] + SWEEP)
+    cfg = case_config("pristine", SHORT + [DEBOND] + SWEEP + ["contact.penalty_scale=0.1"])
     rec, u_ccx, dat = _transient_pair(tmp_path, cfg, "contact", extra_print=True)
     ours = rec["response/displacement"]
     assert _nrms(u_ccx, ours) < 0.02

@@ -15,16 +15,15 @@ from test_run import DEBOND, SHORT, sweep
 
 from slipdamp.record import h5
 
-#: sweep length per solver: the reduced one is about 10x faster, so its sweep is
-#: longer, to leave work for every kill (15-25 s of computing either way)
-DURATION = {"explicit": 0.05, "reduced": 0.4}
+#: sweep length per solver: the reduced one is far faster, so its sweep is longer,
+#: to leave work for every kill (about 9 s of time loop for the reduced one, 15-25 s
+#: for the explicit one)
+DURATION = {"explicit": 0.05, "reduced": 1.0}
 
 
 def _args(kind):
     sets = SHORT + [DEBOND] + sweep(DURATION[kind], 200, 4000)
     sets += [f'solver.kind="{kind}"', "solver.checkpoint_interval_s=0.2"]
-    if kind == "reduced":  # this short debond claps hard: 16 steps per sample give 3 % balance
-        sets += ["solver.reduced_steps_per_sample=32"]
     return ["--case", "pristine", *sum((["--set", s] for s in sets), []), "--quiet"]
 #: SIGKILLs per run before it is let finish
 N_KILLS = 6

@@ -48,27 +48,31 @@ def test_pristine_run_conserves_energy_exactly(tmp_path):
 
 
 @pytest.mark.parametrize(
-    "name, extra, bracket",
+    "name, extra, bracket, steps",
     [
-        ("pristine", ["debond=[]"], ("stuck", "stuck")),
-        # frictionless clapping is the hardest case for the open/close events: at the
-        # default 16 steps per sample its balance fails (43 %), and the run starts
-        # again at 32 (0.4-0.8 %: docs/reduced.md)
-        ("frictionless", [DEBOND, "contact.mu=0"], ("open", "sliding")),
-        ("stuck", [DEBOND, "contact.mu=5", "contact.clamping_pressure_mpa=1"], ("stuck", "stuck")),
+        ("pristine", ["debond=[]"], ("stuck", "stuck"), 16),
+        # frictionless clapping at the default soft normal penalty holds at the default
+        # 16 steps per sample (balance 0.16 %)
+        ("frictionless", [DEBOND, "contact.mu=0"], ("open", "sliding"), 16),
+        # at the element-scale penalty 0.1 its closings last ~2 us: at 16 steps the
+        # balance fails (43 %), and the run starts again at 32 (0.4-0.8 %: docs/reduced.md)
+        ("frictionless-stiff", [DEBOND, "contact.mu=0", "contact.penalty_scale=0.1"],
+         ("open", "sliding"), 32),
+        ("stuck", [DEBOND, "contact.mu=5", "contact.clamping_pressure_mpa=1"], ("stuck", "stuck"),
+         16),
     ],
 )
-def test_sweep_frf_peaks_match_linear_limits(tmp_path, name, extra, bracket):
+def test_sweep_frf_peaks_match_linear_limits(tmp_path, name, extra, bracket, steps):
     """As tests/test_run.py for the explicit solver: the peaks of each case at its limits (1 %)."""
     cfg = case_config("pristine", SHORT + extra + RED + sweep(0.15, 200, 4000))
     lim = _limits(cfg)
     labels = ["B1", "B2"] + (["T1"] if name == "pristine" else [])
     lo, hi = lim[bracket[0]], lim[bracket[1]]
     s = run(cfg, tmp_path / name, progress=False, analyze=False)
-    assert s["steps_per_sample"] == (32 if name == "frictionless" else 16)
+    assert s["steps_per_sample"] == steps  # 32: the balance check halved the step
     assert s["solver_details"]["configured_steps_per_sample"] == 16
     # frictionless clapping at 32 steps: 0.4-0.8 % (chaotic events); the rest < 0.5 %
-    assert s["energy_balance_error"] < (0.01 if name == "frictionless" else 0.005)
+    assert s["energy_balance_error"] < (0.01 if steps == 32 else 0.005)
     peaks = _frf_peaks(tmp_path / name / "results.h5", [0.5 * (lo[k] + hi[k]) for k in labels])
     for lab, fp in zip(labels, peaks, strict=True):
         assert lo[lab] * 0.99 < fp < hi[lab] * 1.01, (lab, fp, lo[lab], hi[lab])
@@ -86,20 +90,18 @@ def test_energy_balance_default_transverse_case(tmp_path):
     assert s["solver_details"]["unconverged_steps"] == 0
 
 
-def test_matches_the_explicit_solver_with_its_numerical_damping(tmp_path):
+def test_matches_the_explicit_solver_on_a_short_beam(tmp_path):
     """Short beam, 20 N sweep 300-3000 Hz: explicit and reduced, both with their defaults.
 
-    The undamped explicit scheme's contact chatters; its default numerical
-    damping (solver/numerical_damping.py: zeta = 0.2 at omega_max, above
-    10 x f_end only) removes the chatter and leaves the band alone, so the
-    reduced solver, which has neither, is compared as it is.  The local modes
-    of this short debonded sublaminate reach well above the default cut-off
-    (0.75 x 12 kHz here), so the reduced model keeps modes to 40 kHz, with the
-    step that this needs (64 per sample: omega_max dt = 0.33).  Measured
-    (docs/reduced.md, validation): FDE 14.78 mJ explicit, 14.70 reduced
-    (-0.6 %), load-point displacement rms difference 0.34 %.  The undamped
-    explicit scheme gives 12.27 mJ (+20 % for the reduced) and 0.70 %: both
-    asserts fail.
+    The local modes of this short debonded sublaminate reach well above the
+    default cut-off (0.75 x 12 kHz here), so the reduced model keeps modes to
+    40 kHz, with the step that this needs (64 per sample: omega_max dt = 0.33).
+    Measured (docs/reduced.md, error sources): FDE 14.01 mJ explicit, 14.24
+    reduced (+1.7 %; +2.9 % at the default cut-off and step), load-point
+    displacement rms difference 0.009 % (0.07 %).  At the element-scale normal
+    penalty 0.1 the same comparison gave 14.78 and 14.70 mJ and 0.34 %, and
+    the explicit scheme without its numerical damping chattered (12.27 mJ);
+    at the default 0.001 it does not (14.17 mJ, balance 1.5e-6).
     """
     base = SHORT + [DEBOND, "excitation.amplitude_n=20"] + sweep(0.04, 300, 3000)
     e = run(case_config("pristine", base), tmp_path / "explicit", progress=False, analyze=False)
@@ -111,7 +113,7 @@ def test_matches_the_explicit_solver_with_its_numerical_damping(tmp_path):
     a = h5.read(tmp_path / "explicit" / "results.h5", ["response/displacement"])
     b = h5.read(tmp_path / "reduced" / "results.h5", ["response/displacement"])
     x, y = a["response/displacement"], b["response/displacement"]
-    assert np.sqrt(np.mean((x - y) ** 2)) < 0.005 * np.sqrt(np.mean(x**2))
+    assert np.sqrt(np.mean((x - y) ** 2)) < 0.001 * np.sqrt(np.mean(x**2))
 
 
 def test_chunks_checkpoint_and_reruns_are_bit_identical(tmp_path):

@@ -116,10 +116,6 @@ def _limits(cfg):
         ("pristine", ["debond=[]"], ("stuck", "stuck")),
         ("frictionless", [DEBOND, "contact.mu=0"], ("open", "sliding")),
         ("stuck", [DEBOND, "contact.mu=5", "contact.clamping_pressure_mpa=1"], ("stuck", "stuck")),
-        # a soft normal penalty with the stick cap kept stiff: still stuck in shear
-        ("stuck-soft-normal", [DEBOND, "contact.mu=5", "contact.clamping_pressure_mpa=1",
-                               "contact.penalty_scale=0.001", "contact.stick_penalty_scale=0.1"],
-         ("stuck", "stuck")),
     ],
 )
 def test_sweep_frf_peaks_match_linear_limits(tmp_path, name, extra, bracket):
@@ -130,11 +126,11 @@ def test_sweep_frf_peaks_match_linear_limits(tmp_path, name, extra, bracket):
     layers slide and separate: the peaks lie between the open limit and the
     closed frictionless (sliding) limit, which for B1 are 0.1 % apart.  The stuck
     and open limits of this model differ by 4.6 % (B1) and 6 % (B2), so a case
-    passes only on its own limits.  The stuck limit also holds with a normal
-    penalty 100x softer when ``stick_penalty_scale`` keeps the stick cap where
-    it was: the cap, not the normal penalty, is what ties the layers in shear
-    (measured: B1 at 0.998 and B2 at 0.996 of the stuck frequencies; with the cap
-    softened with it, stick_penalty_scale = 0.001, at 0.964 and 0.971: fails).
+    passes only on its own limits.  The stuck case holds with the default soft
+    normal penalty (0.001) because the stick cap (``stick_penalty_scale`` 0.1)
+    ties the layers in shear (measured: B1 at 0.998 and B2 at 0.996 of the stuck
+    frequencies; with the cap softened to the normal penalty's 0.001, at 0.964
+    and 0.971: fails).
     """
     cfg = case_config("pristine", SHORT + extra + sweep(0.15, 200, 4000))
     lim = _limits(cfg)

@@ -79,12 +79,14 @@ class Contact(_Section):
     elastic_slip_fraction: Annotated[float, Field(gt=0, lt=1)] | None = None
     elastic_slip_mm: PositiveFloat | None = None
     #: multiplier of the normal penalty eps_N = penalty_scale * E / h (per unit area);
-    #: 0.1 resolves each open/close event with enough steps that the energy
-    #: balance stays below 0.5 % (1.0 gave 6.9 %; docs/contact.md)
-    penalty_scale: PositiveFloat = 0.1
+    #: 0.001 (3.45e10 Pa/m on the default mesh) is the stiffness of a real light
+    #: rough contact, and its closings last ~20 us, resolved by both solvers
+    #: (docs/contact.md, "Normal penalty"; docs/reduced.md, "The normal penalty")
+    penalty_scale: PositiveFloat = 0.001
     #: cap of the stick stiffness eps_T,max = stick_penalty_scale * E / h (per unit
-    #: area); default (None) the normal penalty's scale, so eps_T,max = eps_N
-    stick_penalty_scale: PositiveFloat | None = None
+    #: area); 0.1 keeps a stuck interface as stiff in shear as the bonded one
+    #: (a debond held shut peaks within 0.2 % of the bonded B1; tests/test_run.py)
+    stick_penalty_scale: PositiveFloat = 0.1
     #: uniform pressure pressing the layers together on every debonded pair
     clamping_pressure_mpa: Annotated[float, Field(ge=0)] = 0.0
 

@@ -4,25 +4,22 @@ Normal penalty (paper Eqs 9-10), per unit area::
 
     p_N = eps_N max(0, -g_N),      eps_N = penalty_scale * E / h      [Pa / m]
 
-with h the smaller height of the two elements adjacent to the pair, so that
-the contact spring eps_N A of a pair equals the axial stiffness E A / h of
-the thinner adjacent element column: stiff enough that the penetration at
-1 MPa is below 30 nm on the default mesh (E / h = 3.45e13 Pa/m), soft enough
-that it raises omega_max by a bounded factor (the stable increment is
-computed with it included).
+with h the smaller height of the two elements adjacent to the pair (E / h =
+3.45e13 Pa/m on the default mesh).  The default scale 0.001 gives 3.45e10
+Pa/m, the normal stiffness k_N = p / u_0 of a rough contact at the sweep's
+pressures (docs/contact.md), and closings slow enough (~20 us) that both
+solvers resolve them (docs/reduced.md, "The normal penalty").
 
 Tangential penalty (paper Eqs 12-13) with elastic slip gamma_crit
 (ABAQUS's penalty friction)::
 
     eps_T = min(mu p_N / gamma_crit, eps_T_max),  eps_T_max = stick_penalty_scale * E / h
 
-By default ``stick_penalty_scale`` is ``penalty_scale``, so eps_T_max = eps_N.
-A softer normal penalty can keep the stick cap where it was with
-``contact.stick_penalty_scale``: the cap sets how stiff a stuck interface is
-in shear, the normal penalty how abrupt a closing is (docs/reduced.md,
-"The normal penalty").  The stable increment holds eps_N A along the normal
-and eps_T_max A along the tangents of every pair, so no contact state lowers
-dt; the static preload is solved with the same springs (stuck, closed).  Where the cap acts the
+The cap (default scale 0.1, 100x the normal penalty) sets how stiff a stuck
+interface is in shear; the normal penalty sets how abrupt a closing is.  The
+stable increment holds eps_N A along the normal and eps_T_max A along the
+tangents of every pair, so no contact state lowers dt; the static preload is
+solved with the same springs (stuck, closed).  Where the cap acts the
 elastic range is mu p_N / eps_T_max > gamma_crit; the solver counts those
 pair-steps (``capped``) so the run reports it.
 
@@ -83,7 +80,6 @@ def contact_parameters(cfg: Config, model: Model) -> ContactParameters:
     below, above = adjacent_heights(model)
     e_over_h = model.material.E / np.minimum(below, above)
     eps_n = c.penalty_scale * e_over_h
-    stick = c.penalty_scale if c.stick_penalty_scale is None else c.stick_penalty_scale
     lc = characteristic_length(model)
     if c.elastic_slip_fraction is not None:
         gamma = c.elastic_slip_fraction * lc
@@ -92,7 +88,7 @@ def contact_parameters(cfg: Config, model: Model) -> ContactParameters:
         gamma *= 1e-3
     return ContactParameters(
         eps_n=eps_n,
-        eps_t_max=stick * e_over_h,
+        eps_t_max=c.stick_penalty_scale * e_over_h,
         gamma_crit=float(gamma),
         mu_static=c.mu_s,
         mu_dynamic=c.mu_d,
