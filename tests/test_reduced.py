@@ -96,12 +96,13 @@ def test_matches_the_explicit_solver_on_a_short_beam(tmp_path):
     The local modes of this short debonded sublaminate reach well above the
     default cut-off (0.75 x 12 kHz here), so the reduced model keeps modes to
     40 kHz, with the step that this needs (64 per sample: omega_max dt = 0.33).
-    Measured (docs/reduced.md, error sources): FDE 14.01 mJ explicit, 14.24
-    reduced (+1.7 %; +2.9 % at the default cut-off and step), load-point
-    displacement rms difference 0.009 % (0.07 %).  At the element-scale normal
-    penalty 0.1 the same comparison gave 14.78 and 14.70 mJ and 0.34 %, and
-    the explicit scheme without its numerical damping chattered (12.27 mJ);
-    at the default 0.001 it does not (14.17 mJ, balance 1.5e-6).
+    Measured (docs/reduced.md, error sources): FDE 14.17 mJ explicit (balance
+    1.5e-6), 14.24 reduced (+0.5 %; +1.7 % at the default cut-off and step),
+    load-point displacement rms difference 0.009 % (0.07 %).  With the explicit
+    numerical damping (ratio 0.2) the explicit FDE is 14.01 mJ.  At the
+    element-scale normal penalty 0.1 the undamped explicit scheme chattered
+    (12.27 mJ, against 14.70 reduced): the comparison then needed the damping
+    (14.78 mJ, 0.34 %).
     """
     base = SHORT + [DEBOND, "excitation.amplitude_n=20"] + sweep(0.04, 300, 3000)
     e = run(case_config("pristine", base), tmp_path / "explicit", progress=False, analyze=False)

@@ -244,7 +244,7 @@ def test_rayleigh_damping_is_booked_separately(tmp_path):
 
 
 def test_numerical_damping_gives_the_highest_mode_its_fraction_of_critical():
-    """The explicit solver's default numerical damping at omega_max, through prepare.
+    """The explicit solver's numerical damping (ratio 0.2) at omega_max, through prepare.
 
     The model's highest mode, started alone, must decay with
     zeta = 0.2 omega^2 / (omega^2 + omega_c^2) = 0.1994 (default corner 50 kHz,
@@ -262,6 +262,7 @@ def test_numerical_damping_gives_the_highest_mode_its_fraction_of_critical():
 
     cfg = case_config("pristine", SHORT + [
         "debond=[]", "excitation.amplitude_n=1e-30", "solver.time_step_safety=0.05",
+        "solver.numerical_damping_ratio=0.2",
         "output.sample_rate_hz=2e7", "excitation.duration_s=1e-5"])
     model = build_model(cfg)
     problem = explicit.prepare(cfg, model)

@@ -139,9 +139,12 @@ class Solver(_Section):
     rayleigh_beta_s: Annotated[float, Field(ge=0)] = 0.0
     #: explicit solver only: numerical damping beta_num K (v - vbar), this fraction of
     #: critical at omega_max, acting above numerical_damping_above_hz only (vbar: the
-    #: velocity low-passed there); it removes the undamped scheme's contact chatter
-    #: (solver/numerical_damping.py, docs/reduced.md "The explicit reference")
-    numerical_damping_ratio: Annotated[float, Field(ge=0, lt=1)] = 0.2
+    #: velocity low-passed there).  Off by default: at the default normal penalty the
+    #: undamped scheme does not chatter (balance 0.002 %), and the damping would take
+    #: 0.2-0.4 mJ of the sweep's dissipation.  0.2 removes the contact chatter of an
+    #: element-scale penalty (penalty_scale 0.1; solver/numerical_damping.py,
+    #: docs/reduced.md "The explicit reference")
+    numerical_damping_ratio: Annotated[float, Field(ge=0, lt=1)] = 0.0
     #: corner of that high-pass; default (None) 10 x f_end_hz; 0 = plain beta_num K v
     numerical_damping_above_hz: Annotated[float, Field(ge=0)] | None = None
     #: reduced solver: modes of the open interface kept up to this frequency;
