@@ -19,10 +19,11 @@ damping with ABAQUS/Explicit's 6 %.  The imaginary part adds a stiffness
 beta_num K omega^2 omega_c / (omega^2 + omega_c^2), below 1e-5 K in the band.
 
 When: off by default (``solver.numerical_damping_ratio`` = 0).  At the default
-normal penalty (0.001 x E / h) a closing lasts ~20 us, 80 steps, and the
-undamped scheme does not chatter: full sweeps balance to 0.002 % with no
-negative stick loss, and the damping would only take 0.2-0.4 mJ of the
-sweep's dissipation out of the friction (docs/reduced.md).  It is for stiff,
+normal penalty (0.001 x E / h) a closing lasts ~20 us, 65 steps, and the
+undamped scheme does not chatter: full sweeps balance to 0.002 %, their
+stick-branch work is within -0.3 % of the FDE, and the damping would only
+take 0.2-0.4 mJ of the sweep's dissipation out of the friction
+(docs/reduced.md).  It is for stiff,
 element-scale penalties (``contact.penalty_scale`` 0.1), where closings last
 ~2 us; the measurements below were made there.
 
