@@ -154,9 +154,7 @@ def prepare(cfg: Config, model: Model) -> ExplicitProblem:
     """Assemble the explicit problem: BSR stiffness, stable dt, filter, load, contact arrays."""
     cp = contact_parameters(cfg, model)
     pairs = model.pairs
-    # the stiffest springs a pair can put between its twins: eps_N along the
-    # normal, the stick cap eps_T,max along the tangents
-    w_max = omega_max(model, cp.eps_n * pairs.area, cp.eps_t_max * pairs.area)
+    w_max = omega_max(model, cp)
     s = cfg.solver
     beta_num = numerical_beta(s.numerical_damping_ratio, w_max)
     # at omega_max the high-pass lets all of beta_num through
@@ -217,8 +215,7 @@ def static_equilibrium(model: Model, problem: ExplicitProblem) -> np.ndarray:
         return np.zeros(model.n_dofs)
     K = model.K
     if model.pairs.n_pairs:
-        cp, area = problem.contact, model.pairs.area
-        K = K + contact_springs(model, cp.eps_n * area, cp.eps_t_max * area)
+        K = K + contact_springs(model, problem.contact)
     free = model.free_dofs
     u = np.zeros(model.n_dofs)
     u[free] = spsolve(K[free][:, free].tocsc(), problem.f_static[free])

@@ -23,9 +23,9 @@ normal penalty (0.001 x E / h) a closing lasts ~20 us, 65 steps, and the
 undamped scheme does not chatter: full sweeps balance to 0.002 %, their
 stick-branch work is within -0.3 % of the FDE, and the damping would only
 take 0.2-0.4 mJ of the sweep's dissipation out of the friction
-(docs/reduced.md).  It is for stiff,
-element-scale penalties (``contact.penalty_scale`` 0.1), where closings last
-~2 us; the measurements below were made there.
+(docs/reduced.md).  It is for stiff, element-scale penalties
+(``contact.penalty_scale`` 0.1), where closings last ~2 us; the
+measurements below were made there.
 
 Why: without damping the explicit scheme's contact chatters.  The penalty
 contact excites the mesh's highest modes; the stick stiffness, proportional

@@ -2,9 +2,10 @@
 
 Central difference with lumped mass is stable for dt <= 2 / omega_max, with
 omega_max the largest eigenvalue of M^-1 (K + K_c).  K_c adds, for every
-contact pair, a spring k = eps_N A between the twins in each of the three
-directions (the normal penalty, and the stick spring at its cap eps_T_max =
-eps_N), so no contact state can make the step unstable.  With Rayleigh
+contact pair, the stiffest springs the contact law can put between the twins:
+eps_N A along the normal z (the normal penalty) and eps_T_max A along the
+tangents x and y (the stick spring at its cap), so no contact state can make
+the step unstable.  With Rayleigh
 damping C = alpha M + beta K the limit is (2 / omega_max)(sqrt(1 + xi^2) - xi),
 xi = (alpha / omega_max + beta omega_max) / 2.
 
@@ -20,19 +21,19 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import eigsh
 
+from ..contact.parameters import ContactParameters
 from ..model import Model
 
 
-def contact_springs(
-    model: Model, k_pair: np.ndarray, k_tangent: np.ndarray | None = None
-) -> sp.csr_matrix:
-    """Springs between each pair's twins (N/m): k_pair along the normal z, k_tangent
-    (default k_pair) along the tangents x and y (the interface normal is +z)."""
+def contact_springs(model: Model, cp: ContactParameters) -> sp.csr_matrix:
+    """Springs between each pair's twins (N/m): eps_N A along the normal z, the stick
+    cap eps_T_max A along the tangents x and y (the interface normal is +z)."""
     n = model.n_dofs
-    lo, up = model.pairs.lower, model.pairs.upper
-    kt = k_pair if k_tangent is None else k_tangent
+    pairs = model.pairs
+    lo, up = pairs.lower, pairs.upper
+    k_n, k_t = cp.eps_n * pairs.area, cp.eps_t_max * pairs.area
     rows, cols, vals = [], [], []
-    for c, k in ((0, kt), (1, kt), (2, k_pair)):
+    for c, k in ((0, k_t), (1, k_t), (2, k_n)):
         a, b = 3 * lo + c, 3 * up + c
         rows += [a, b, a, b]
         cols += [a, b, b, a]
@@ -42,14 +43,9 @@ def contact_springs(
     )
 
 
-def omega_max(
-    model: Model, k_pair: np.ndarray | None = None, k_tangent: np.ndarray | None = None
-) -> float:
-    """Largest circular frequency (rad/s) of the clamped model with contact springs."""
-    if k_pair is None or k_pair.size == 0:
-        K = model.K
-    else:
-        K = model.K + contact_springs(model, k_pair, k_tangent)
+def omega_max(model: Model, cp: ContactParameters) -> float:
+    """Largest circular frequency (rad/s) of the clamped model with its contact springs."""
+    K = model.K + contact_springs(model, cp) if model.pairs.n_pairs else model.K
     free = model.free_dofs
     s = 1.0 / np.sqrt(model.mass[free])
     A = sp.diags(s) @ K[free][:, free] @ sp.diags(s)
