@@ -11,7 +11,7 @@ from slipdamp.solver import lapack
 
 @numba.njit(cache=True)
 def _factor_and_solve(buffer, n, rhs_list):
-    """Factor the leading n x n block of the row-major ``buffer`` once, then solve
+    """Factor the leading n x n block of the column-major ``buffer`` once, then solve
     for each row of ``rhs_list`` with the same factors (as the chord steps do)."""
     ipiv = np.zeros(buffer.shape[0] + 4, dtype=np.int32)
     chars = np.zeros(1, dtype=np.int8)
@@ -24,12 +24,12 @@ def _factor_and_solve(buffer, n, rhs_list):
 
 
 @pytest.mark.parametrize("n", [1, 3, 21, 54, 120])
-def test_solves_the_row_major_block_of_a_larger_buffer(n):
+def test_solves_the_column_major_block_of_a_larger_buffer(n):
     rng = np.random.default_rng(n)
     m = 150
     a = np.eye(m) + 0.4 * rng.standard_normal((m, m))  # non-symmetric: catches a transpose
     rhs = rng.standard_normal((3, m))
-    info, x = _factor_and_solve(a.copy(), n, rhs)
+    info, x = _factor_and_solve(a.T.copy(), n, rhs)  # row c of the buffer: column c of a
     assert info == 0
     for k in range(3):
         expected = np.linalg.solve(a[:n, :n], rhs[k, :n])
@@ -39,6 +39,6 @@ def test_solves_the_row_major_block_of_a_larger_buffer(n):
 
 def test_reports_an_exactly_singular_block():
     a = np.eye(6)
-    a[2, :] = 0.0
+    a[2, :] = 0.0  # column 2 of the matrix LAPACK sees
     info, _ = _factor_and_solve(a, 4, np.ones((1, 6)))
     assert info == 3  # LAPACK: U[2, 2] is exactly zero (1-based index 3)

@@ -9,10 +9,10 @@ external functions.  A kernel that calls them refers to the routines by
 name, not by address, so numba can still cache it: the names are registered
 again whenever this module is imported.
 
-Both routines take column-major (Fortran) matrices.  A row-major buffer
-``J`` of shape (m, m) holding a matrix A in its leading n x n block is the
-column-major A^T with leading dimension m, so :func:`factor` of that buffer
-followed by :func:`solve` with ``transpose=True`` solves A x = b.
+Both routines take column-major (Fortran) matrices: a C-contiguous buffer
+``a`` of shape (n, n) whose row c holds column c of A is A, column-major,
+with leading dimension n.  :func:`factor` of that buffer followed by
+:func:`solve` solves A x = b.
 """
 
 from __future__ import annotations
@@ -47,8 +47,9 @@ _dgetrs = types.ExternalFunction(
 def factor(a, n, ipiv, ints):
     """LU-factorise (partial pivoting) the leading n x n block of the column-major ``a``.
 
-    ``a`` is a C-contiguous (m, m) float64 buffer read as column-major with
-    leading dimension m; it is overwritten with the factors.  ``ipiv``
+    ``a`` is a C-contiguous (l, l) float64 buffer (l >= n, usually n) read as
+    column-major with leading dimension l; it is overwritten with the
+    factors.  ``ipiv``
     (int32, >= n) receives the pivots; ``ints`` (int32, >= 4) is scratch.
     Returns LAPACK's info: 0 on success, k > 0 if U[k-1, k-1] is exactly 0.
     """
@@ -62,13 +63,12 @@ def factor(a, n, ipiv, ints):
 
 @numba.njit(cache=True)
 def solve(a, n, ipiv, b, ints, chars):
-    """Solve with the factors of :func:`factor`: b <- A^-1 b for the row-major A in ``a``.
+    """Solve with the factors of :func:`factor`: b <- A^-1 b for the column-major A in ``a``.
 
-    ``a`` holds A row-major, i.e. A^T column-major, so LAPACK is asked for
-    the transposed solve.  ``b`` (float64, >= n) is overwritten; ``chars``
-    (uint8, >= 1) and ``ints`` (int32, >= 4) are scratch.
+    ``b`` (float64, >= n) is overwritten; ``chars`` (uint8, >= 1) and
+    ``ints`` (int32, >= 4) are scratch.
     """
-    chars[0] = 84  # 'T'
+    chars[0] = 78  # 'N'
     ints[0] = n
     ints[1] = a.shape[1]
     ints[2] = 1

@@ -14,12 +14,9 @@ pair frame)::
 
     r(g) = g - g_hat - W lambda(g) = 0,      W = D_Y[pairs, pairs]
 
-by semismooth Newton with the consistent tangent of the contact law
-(contact/law.py: pair_tangent) and a backtracking line search.  Open pairs
-have lambda = 0 and a zero tangent, so each iteration factorises only the
-block of the closed pairs J_CC = I - W_CC D_C; an open pair contributes only
-its normal row.  The iteration stops when max |r| < newton_tol (m); steps
-that reach newton_max_iter are counted, not hidden.
+by semismooth Newton on the pair unknowns only (solver/interface_solve.py).
+The iteration stops when max |r| < newton_tol (m); steps that reach
+newton_max_iter are counted, not hidden.
 
 Energies (J) at t_n::
 
@@ -40,283 +37,12 @@ import math
 import numba
 import numpy as np
 
-from ..contact.law import OPEN, STICK, book_work, pair_law, pair_tangent
+from ..contact.law import OPEN, STICK, book_work
 from ..excitation.signals import force
-from . import lapack
+from .interface_solve import invalidate, new_factors, newton
 from .kernel import _filter
 
 OK, NOT_FINITE = 0, 1
-
-#: a chord step (reused factors) that lowers |r|^2 by less than this factor
-#: makes the next step refactorise: the stored tangent no longer describes the law
-CHORD_CONTRACTION = 0.1
-
-
-@numba.njit(cache=True)
-def _evaluate(g, g_e, c_prev, speed, area, eps_n, eps_t_max, law, lam, D, loc, st):
-    """Contact law of every pair at local relative displacements ``g``.
-
-    ``g`` holds (g_N, g_T1, g_T2) per pair (pair frames n, t1, t2); lam
-    receives the pair forces on the upper twin in the same frames,
-    (A p_N, -A tau_1, -A tau_2), and D (n, 3, 3) their derivatives by g
-    (closed pairs only).  loc (n, 10): g_N, g_T1, g_T2, p_N, tau_1, tau_2,
-    g_e1, g_e2, frictional work per area, capped.  Returns the closed count.
-    """
-    n = area.shape[0]
-    T = np.empty((3, 3))
-    closed = 0
-    for p in range(n):
-        gn = g[3 * p]
-        gt1 = g[3 * p + 1]
-        gt2 = g[3 * p + 2]
-        pn, s1, s2, e1, e2, state, cap, w = pair_law(
-            gn,
-            gt1,
-            gt2,
-            g_e[p, 0],
-            g_e[p, 1],
-            c_prev[p, 1],
-            c_prev[p, 2],
-            speed[p],
-            eps_n[p],
-            eps_t_max[p],
-            law,
-        )
-        loc[p, 0] = gn
-        loc[p, 1] = gt1
-        loc[p, 2] = gt2
-        loc[p, 3] = pn
-        loc[p, 4] = s1
-        loc[p, 5] = s2
-        loc[p, 6] = e1
-        loc[p, 7] = e2
-        loc[p, 8] = w
-        loc[p, 9] = cap
-        st[p] = state
-        A = area[p]
-        lam[3 * p] = A * pn
-        lam[3 * p + 1] = -A * s1
-        lam[3 * p + 2] = -A * s2
-        if state == OPEN:
-            continue
-        closed += 1
-        pair_tangent(
-            gn,
-            gt1,
-            gt2,
-            g_e[p, 0],
-            g_e[p, 1],
-            c_prev[p, 1],
-            c_prev[p, 2],
-            speed[p],
-            eps_n[p],
-            eps_t_max[p],
-            law,
-            T,
-        )
-        for j in range(3):
-            D[p, 0, j] = A * T[0, j]
-            D[p, 1, j] = -A * T[1, j]
-            D[p, 2, j] = -A * T[2, j]
-    return closed
-
-
-@numba.njit(cache=True)
-def _add_w(W, Wn, idx, closed, f, out, scale, acc_n):
-    """out += scale W f, for f non-zero on the closed pairs' rows only, on the rows
-    that matter: the normal row of every pair and the tangential rows of the
-    closed ones.
-
-    W is symmetric, so its columns are read as rows; Wn = W[:, normal rows]
-    (3 n, n) keeps the normal part contiguous.  acc_n (n) is scratch.
-    """
-    n = Wn.shape[1]
-    for p in range(n):
-        acc_n[p] = 0.0
-    for k in range(closed):
-        q = 3 * idx[k]
-        for j in range(3):
-            c = f[q + j]
-            for p in range(n):
-                acc_n[p] += Wn[q + j, p] * c
-    for p in range(n):
-        out[3 * p] += scale * acc_n[p]
-    for a in range(closed):
-        pa = idx[a]
-        for i in range(1, 3):
-            row = 3 * pa + i
-            v = 0.0
-            for k in range(closed):
-                q = 3 * idx[k]
-                v += W[row, q] * f[q] + W[row, q + 1] * f[q + 1] + W[row, q + 2] * f[q + 2]
-            out[row] += scale * v
-
-
-@numba.njit(cache=True)
-def _residual(W, Wn, g_hat, g, lam, st, idx, r, acc_n):
-    """r = g - g_hat - W lambda on the rows that matter: all three of a closed pair,
-    the normal one of an open pair (its tangential rows do not enter the law;
-    they are set to 0).  Returns (max |r|, |r|^2, closed count); ``idx``
-    lists the closed pairs.
-    """
-    n = st.shape[0]
-    c = 0
-    for p in range(n):
-        r[3 * p] = g[3 * p] - g_hat[3 * p]
-        if st[p] != OPEN:
-            idx[c] = p
-            c += 1
-            r[3 * p + 1] = g[3 * p + 1] - g_hat[3 * p + 1]
-            r[3 * p + 2] = g[3 * p + 2] - g_hat[3 * p + 2]
-        else:
-            r[3 * p + 1] = 0.0
-            r[3 * p + 2] = 0.0
-    _add_w(W, Wn, idx, c, lam, r, -1.0, acc_n)
-    res = 0.0
-    r2 = 0.0
-    for i in range(3 * n):
-        v = r[i]
-        r2 += v * v
-        if abs(v) > res:
-            res = abs(v)
-    return res, r2, c
-
-
-@numba.njit(cache=True)
-def _same_pattern(st, lu_pat):
-    """True if the factors in the LU buffer belong to this open/stick/slip pattern."""
-    n = st.shape[0]
-    if lu_pat[n] == 0:
-        return False
-    for p in range(n):
-        if st[p] != lu_pat[p]:
-            return False
-    return True
-
-
-@numba.njit(cache=True)
-def _direction(W, Wn, r, D, st, idx, closed, dg, dl, rhs, acc_n, J, lu_i, lu_c, lu_pat,
-               refactor):
-    """Newton direction: J_CC d_C = -r_C with J_CC = I - W_CC D_C, then every row
-    d = -r + W_.C D_C d_C (open pairs: the normal row only).
-
-    With ``refactor`` J_CC is built from the current tangent D and LU-factorised
-    (LAPACK, solver/lapack.py) into the buffer J, and lu_pat records the
-    pattern; otherwise the stored factors are reused (a chord step).
-    """
-    n = st.shape[0]
-    m = 3 * n
-    nc = 3 * closed
-    for i in range(m):
-        dg[i] = -r[i]
-    if nc == 0:
-        return
-    if refactor:
-        # J_CC row-major (LAPACK reads it as J_CC^T and solves transposed)
-        for a in range(closed):
-            pa = idx[a]
-            for i in range(3):
-                row = 3 * pa + i
-                for b in range(closed):
-                    pb = idx[b]
-                    q = 3 * pb
-                    for j in range(3):
-                        v = W[row, q] * D[pb, 0, j] + W[row, q + 1] * D[pb, 1, j]
-                        v += W[row, q + 2] * D[pb, 2, j]
-                        J[3 * a + i, 3 * b + j] = (1.0 if (a == b and i == j) else 0.0) - v
-        lapack.factor(J, nc, lu_i, lu_i[m:])
-        for p in range(n):
-            lu_pat[p] = st[p]
-        lu_pat[n] = 1
-    for a in range(closed):
-        pa = idx[a]
-        for i in range(3):
-            rhs[3 * a + i] = -r[3 * pa + i]
-    lapack.solve(J, nc, lu_i, rhs, lu_i[m:], lu_c)
-    for a in range(closed):
-        pa = idx[a]
-        for i in range(3):
-            v = 0.0
-            for j in range(3):
-                v += D[pa, i, j] * rhs[3 * a + j]
-            dl[3 * pa + i] = v
-    _add_w(W, Wn, idx, closed, dl, dg, 1.0, acc_n)
-
-
-@numba.njit(cache=True)
-def _newton(W, Wn, g_hat, g, lam, g_e, c_prev, speed, area, eps_n, eps_t_max, law,
-            tol, max_iter, D, loc, st, idx, stats, work, J, lu_i, lu_c, lu_pat):
-    """Solve g = g_hat + W lambda(g) from the initial guess in ``g``; return iterations.
-
-    Semismooth Newton whose factorisation is reused while the open/stick/slip
-    pattern of the pairs is the one it was computed for:
-
-    * chord step (stored factors): taken whole if it lowers |r|^2; if it
-      lowers it by less than CHORD_CONTRACTION the next step refactorises;
-      if it does not lower it at all, it is undone and a fresh Newton step
-      is taken from the same point;
-    * fresh Newton step (factors of the current tangent): a backtracking line
-      search on |r|^2 (the law has kinks at opening and at the stick/slip
-      limit, where a full step can cycle): the step is halved until |r|^2
-      decreases (up to 12 times).
-
-    ``work`` (6, 3 n) and ``J`` (3 n, 3 n) are scratch buffers; J, lu_i
-    (int32, 3 n + 4), lu_c (int8, 1) and lu_pat (int8, n + 1: the pattern and
-    a valid flag) carry the factors from call to call.
-    """
-    n = area.shape[0]
-    m = 3 * n
-    r = work[0]
-    dg = work[1]
-    g0 = work[2]
-    dl = work[3]
-    rhs = work[4]
-    acc_n = work[5]
-    _evaluate(g, g_e, c_prev, speed, area, eps_n, eps_t_max, law, lam, D, loc, st)
-    res, r2, closed = _residual(W, Wn, g_hat, g, lam, st, idx, r, acc_n)
-    for it in range(max_iter):
-        if res < tol:
-            stats[0] += it
-            return it
-        for i in range(m):
-            g0[i] = g[i]
-        if _same_pattern(st, lu_pat):
-            _direction(W, Wn, r, D, st, idx, closed, dg, dl, rhs, acc_n, J, lu_i, lu_c, lu_pat,
-                       False)
-            for i in range(m):
-                g[i] = g0[i] + dg[i]
-            _evaluate(g, g_e, c_prev, speed, area, eps_n, eps_t_max, law, lam, D, loc, st)
-            res, r2_new, closed = _residual(W, Wn, g_hat, g, lam, st, idx, r, acc_n)
-            if r2_new < r2:
-                if r2_new > CHORD_CONTRACTION * r2:
-                    lu_pat[n] = 0
-                r2 = r2_new
-                continue
-            for i in range(m):
-                g[i] = g0[i]
-            _evaluate(g, g_e, c_prev, speed, area, eps_n, eps_t_max, law, lam, D, loc, st)
-            res, r2, closed = _residual(W, Wn, g_hat, g, lam, st, idx, r, acc_n)
-        _direction(W, Wn, r, D, st, idx, closed, dg, dl, rhs, acc_n, J, lu_i, lu_c, lu_pat, True)
-        if closed > 0:
-            stats[1] += 1
-        alpha = 1.0
-        for ls in range(13):
-            for i in range(m):
-                g[i] = g0[i] + alpha * dg[i]
-            _evaluate(g, g_e, c_prev, speed, area, eps_n, eps_t_max, law, lam, D, loc, st)
-            res, r2_new, closed = _residual(W, Wn, g_hat, g, lam, st, idx, r, acc_n)
-            if r2_new < (1.0 - 1e-4 * alpha) * r2 or ls == 12:
-                break
-            alpha *= 0.5
-        r2 = r2_new
-    stats[0] += max_iter
-    if res < tol:
-        return max_iter
-    stats[2] += 1
-    if res > stats[3]:
-        stats[3] = res
-    return max_iter
-
 
 @numba.njit(cache=True)
 def _commit(loc, st, y, area, g_e, c_prev, speed, pstate, dt, fde_pair, acc, counts):
@@ -367,10 +93,8 @@ def static_solve(d_static, area, eps_n, eps_t_max, law, tol, max_iter,
     speed = np.zeros(n)
     W = np.ascontiguousarray(d_static[:m, :m])
     Wn = np.ascontiguousarray(W[:, 0::3])
-    _newton(W, Wn, g_hat, g, lam, g_e, c_prev, speed, area, eps_n, eps_t_max,
-            law, tol, max_iter, D, loc, st, idx, stats, np.zeros((6, m)), np.zeros((m, m)),
-            np.zeros(m + 4, dtype=np.int32), np.zeros(1, dtype=np.int8),
-            np.zeros(n + 1, dtype=np.int8))
+    newton(W, Wn, g_hat, g, lam, g_e, c_prev, speed, area, eps_n, eps_t_max,
+           law, tol, max_iter, D, loc, st, idx, stats, np.zeros((6, m)), new_factors(n))
     if stats[2] > 0:
         return False
     for i in range(m):
@@ -440,12 +164,12 @@ def _static_energy(r_y, phi, n_f):
 def _midpoint(dt, t_mid, exc, q, qd, phi, pstate, omega2, cdamp, h, phi_yT, d_yT, W, Wn, m,
               n_m,
               g_e, speed, c_prev, area, eps_n, eps_t_max, law, tol, max_iter,
-              qhat, r, y_new, g_hat, g, lam, dphi, D, loc, st, idx, stats, work, J, lu_i, lu_c,
-              lu_pat, was):
+              qhat, r, y_new, g_hat, g, lam, dphi, D, loc, st, idx, stats, work, fac, cw):
     """Predictor and interface solve of one step of length ``dt`` (nothing committed).
 
     Leaves q_hat, r' (modes), y_new (outputs without pair forces), lam (pair
     forces at the midpoint), st/loc (the law there); returns F(t_mid).
+    cw (2, 3 n): W phi at the last two midpoints (:func:`_contact_displacements`).
     """
     n = area.shape[0]
     n_y = y_new.shape[0]
@@ -464,30 +188,37 @@ def _midpoint(dt, t_mid, exc, q, qd, phi, pstate, omega2, cdamp, h, phi_yT, d_yT
             y_new[i] += phi_yT[j, i] * c
     if n == 0:
         return F
-    n_was = 0
-    for p in range(n):
-        if pstate[p] != OPEN:
-            was[n_was] = p
-            n_was += 1
-    # initial guess: the pair forces extrapolated from the last two midpoints
+    # initial guess: the forces of the pairs closed at the last midpoint extrapolated
+    # from the last two, g = g_hat + W_.was (phi + dphi) = g_hat + 2 W phi - W phi_prev
+    # + W_.opened phi_prev (a pair open at the last midpoint contributes nothing)
+    w1 = cw[0]
+    w0 = cw[1]
     for i in range(m):
         g_hat[i] = y_new[i]
-        g[i] = y_new[i]
-    for kk in range(n_was):
-        q3 = 3 * was[kk]
+        g[i] = y_new[i] + 2.0 * w1[i] - w0[i]
+    for p in range(n):
+        if pstate[p] != OPEN:
+            continue
         for j in range(3):
-            f = phi[q3 + j] + dphi[q3 + j]
-            for i in range(m):
-                g[i] += W[q3 + j, i] * f
-    _newton(W, Wn, g_hat, g, lam, g_e, c_prev, speed, area, eps_n, eps_t_max, law,
-            tol, max_iter, D, loc, st, idx, stats, work, J, lu_i, lu_c, lu_pat)
+            f = -dphi[3 * p + j]  # phi_prev, phi being 0
+            if f != 0.0:
+                wrow = W[3 * p + j]
+                for i in range(m):
+                    g[i] += wrow[i] * f
+    newton(W, Wn, g_hat, g, lam, g_e, c_prev, speed, area, eps_n, eps_t_max, law,
+           tol, max_iter, D, loc, st, idx, stats, work, fac)
     return F
 
 
 @numba.njit(cache=True)
-def _accept(F, phi, y, h, phi_y, d_yT, m, n_m, qhat, y_new, lam, dphi, st, now, pm, qmid, acc):
+def _accept(F, phi, y, h, phi_y, d_y, m, n_m, qhat, y_new, lam, dphi, st, now, pm, qmid, acc,
+            g, res, cw):
     """Take the midpoint solution: forces, outputs, external work of the static part.
 
+    The pair rows the Newton iteration tracked (every normal row, the
+    tangential rows of the closed pairs) are y = g - r (= g_hat + W lambda);
+    the others (an open pair's tangential rows, the load and output rows)
+    y = y_new + D_Y[:, closed] lambda.  cw takes W phi of this midpoint.
     Returns the static parts (outputs minus modal parts) of u_load, f_0 . u, u_out.
     """
     n = st.shape[0]
@@ -502,18 +233,29 @@ def _accept(F, phi, y, h, phi_y, d_yT, m, n_m, qhat, y_new, lam, dphi, st, now, 
         dphi[i] = lam[i] - phi[i]
         phi[i] = lam[i]
     phi[m] = F
-    for i in range(n_y):
-        y[i] = y_new[i]
     for i in range(n_m):
         pm[i] = phi_y[m, i] * F + phi_y[m + 1, i] * phi[m + 1]
     for kk in range(n_now):
         q3 = 3 * now[kk]
         for j in range(3):
             f = phi[q3 + j]
-            for i in range(n_y):
-                y[i] += d_yT[q3 + j, i] * f
             for i in range(n_m):
                 pm[i] += phi_y[q3 + j, i] * f
+    for p in range(n):
+        y[3 * p] = g[3 * p] - res[3 * p]
+        if st[p] != OPEN:
+            y[3 * p + 1] = g[3 * p + 1] - res[3 * p + 1]
+            y[3 * p + 2] = g[3 * p + 2] - res[3 * p + 2]
+        else:
+            _row_with_forces(d_y, y_new, phi, now, n_now, 3 * p + 1, y)
+            _row_with_forces(d_y, y_new, phi, now, n_now, 3 * p + 2, y)
+    for i in range(m, n_y):
+        _row_with_forces(d_y, y_new, phi, now, n_now, i, y)
+    w1 = cw[0]
+    w0 = cw[1]
+    for i in range(m):
+        w0[i] = w1[i]
+        w1[i] = y[i] - y_new[i]
     s_load = y[m]
     s_f0 = y[m + 1]
     s_out = y[m + 2]
@@ -524,6 +266,35 @@ def _accept(F, phi, y, h, phi_y, d_yT, m, n_m, qhat, y_new, lam, dphi, st, now, 
         s_out -= phi_y[m + 2, i] * qmid[i]
     acc[9] += 0.5 * (F_prev + F) * (s_load - acc[5]) + phi[m + 1] * (s_f0 - acc[7])
     return s_load, s_f0, s_out
+
+
+@numba.njit(cache=True, inline="always")
+def _row_with_forces(d_y, y_new, phi, now, n_now, i, y):
+    """y[i] = y_new[i] + D_Y[i, closed pairs] phi."""
+    row = d_y[i]
+    v = y_new[i]
+    for kk in range(n_now):
+        q = 3 * now[kk]
+        v += row[q] * phi[q] + row[q + 1] * phi[q + 1] + row[q + 2] * phi[q + 2]
+    y[i] = v
+
+
+@numba.njit(cache=True)
+def _contact_displacements(W, phi, dphi, cw):
+    """cw = (W phi, W (phi - dphi)): the pair forces' share of g at the last two midpoints."""
+    m = W.shape[0]
+    for i in range(m):
+        cw[0, i] = 0.0
+        cw[1, i] = 0.0
+    for j in range(m):
+        f1 = phi[j]
+        f0 = phi[j] - dphi[j]
+        if f1 == 0.0 and f0 == 0.0:
+            continue
+        wrow = W[j]
+        for i in range(m):
+            cw[0, i] += wrow[i] * f1
+            cw[1, i] += wrow[i] * f0
 
 
 @numba.njit(cache=True)
@@ -612,12 +383,9 @@ def run_chunk(
     st = np.zeros(n, dtype=np.int8)
     idx = np.zeros(max(n, 1), dtype=np.int64)
     work = np.zeros((6, m))
-    J = np.zeros((m, m))
-    lu_i = np.zeros(m + 4, dtype=np.int32)
-    lu_c = np.zeros(1, dtype=np.int8)
-    lu_pat = np.zeros(n + 1, dtype=np.int8)
-    was = np.zeros(max(n, 1), dtype=np.int64)
+    fac = new_factors(n)
     now = np.zeros(max(n, 1), dtype=np.int64)
+    cw = np.zeros((2, m))
     qhat = np.zeros(n_m)
     qmid = np.zeros(n_m)
     r = np.zeros(n_m)
@@ -629,8 +397,10 @@ def run_chunk(
     step = step0
     for s in range(n_samples):
         counts[:] = 0
-        # factors live within a sample, so a run resumed at any sample repeats it exactly
-        lu_pat[n] = 0
+        # factors and the carried W phi live within a sample, so a run resumed at any
+        # sample repeats it exactly
+        invalidate(fac)
+        _contact_displacements(W, phi, dphi, cw)
         for k in range(steps_per_sample):
             t_n = step * dt
             # values at the last midpoint, for the record at t_n
@@ -646,9 +416,10 @@ def run_chunk(
             F = _midpoint(dt, t_n + 0.5 * dt, exc, q, qd, phi, pstate, omega2, cdamp, h, phi_yT,
                           d_yT, W, Wn, m, n_m, g_e, speed, c_prev, area, eps_n, eps_t_max, law, tol,
                           max_iter, qhat, r, y_new, g_hat, g, lam, dphi, D, loc, st, idx, stats,
-                          work, J, lu_i, lu_c, lu_pat, was)
+                          work, fac, cw)
             s_load, s_f0, s_out = _accept(
-                F, phi, y, h, phi_y, d_yT, m, n_m, qhat, y_new, lam, dphi, st, now, pm, qmid, acc
+                F, phi, y, h, phi_y, d_y, m, n_m, qhat, y_new, lam, dphi, st, now, pm, qmid, acc,
+                g, work[0], cw
             )
             if n > 0:
                 _commit(loc, st, y, area, g_e, c_prev, speed, pstate, dt, fde_pair, acc, counts)
