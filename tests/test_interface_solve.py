@@ -76,14 +76,19 @@ def test_capacitance_direction_is_the_newton_direction(states):
     isv._refactor(w, d, st, idx, closed, fac)
     dg = np.zeros(m)
     dl = np.zeros(m)
-    isv._direction(w, np.ascontiguousarray(w[:, 0::3]), r, d, st, idx, closed, dg, dl,
-                   np.zeros(m), fac)
+    wn = np.ascontiguousarray(w[:, 0::3])
+    isv._direction(w, wn, r, d, st, idx, closed, dg, dl, np.zeros(m), fac, False)
     big_d = np.zeros((m, m))
     for p in range(n):
         big_d[3 * p : 3 * p + 3, 3 * p : 3 * p + 3] = d[p]
     expected = np.linalg.solve(np.eye(m) - w @ big_d, -r)
     rows = _tracked_rows(st)
     np.testing.assert_allclose(dg[rows], expected[rows], rtol=1e-10, atol=1e-12)
+    # the chord form (force change by the current tangent) is the same step at the
+    # point the factors belong to
+    dg_chord = np.zeros(m)
+    isv._direction(w, wn, r, d, st, idx, closed, dg_chord, dl, np.zeros(m), fac, True)
+    np.testing.assert_allclose(dg_chord[rows], expected[rows], rtol=1e-10, atol=1e-12)
     # the unknowns of K: 3 per stick pair, 2 per slip pair, 1 per frictionless one
     ranks = {STICK: 3, SLIP: 2, OPEN: 0}
     k = sum(1 if s == "frictionless" else ranks[s] for s in states)

@@ -329,15 +329,15 @@ def _refactor(W, D, st, idx, closed, fac):
 
 
 @numba.njit(cache=True)
-def _direction(W, Wn, r, D, st, idx, closed, dg, dl, acc_n, fac):
+def _direction(W, Wn, r, D, st, idx, closed, dg, dl, acc_n, fac, chord):
     """Newton direction with the stored factors: d = -r + W dl,  K z = -V^T r.
 
     The closed rows come from the stored factors, d_C = (J0^-1 (-r))_C =
     -r_C + W_CC U z; the force change is taken with the current tangent,
     dl = D_C d_C (the chord step of a Newton iteration on the pair forces;
-    with fresh factors it is U z).  The other rows follow, d = -r + W dl.
-    The pattern must be the one the factors were computed for (same closed
-    pairs, in the same order).
+    with fresh factors, ``chord`` False, it is U z: V^T d_C = z, and D = U V^T).
+    The other rows follow, d = -r + W dl.  The pattern must be the one the
+    factors were computed for (same closed pairs, in the same order).
     """
     lu_i, lu_c, U, rank, off, z = fac[1], fac[2], fac[4], fac[6], fac[7], fac[8]
     m = r.shape[0]
@@ -360,8 +360,11 @@ def _direction(W, Wn, r, D, st, idx, closed, dg, dl, acc_n, fac):
             for j in range(rank[p]):
                 v += U[p, s, j] * z[o + j]
             dl[3 * p + s] = v
+    if not chord:
+        _add_w(W, Wn, idx, closed, dl, dg, 1.0, acc_n)
+        return
     # the closed rows d_C = -r_C + W_CC U z, and their force change by the current
-    # tangent, dl = D d_C (with fresh factors D = U V^T, and this is U z again)
+    # tangent, dl = D d_C
     dc = fac[9]
     for a in range(closed):
         for i in range(3):
@@ -417,7 +420,7 @@ def newton(W, Wn, g_hat, g, lam, g_e, c_prev, speed, area, eps_n, eps_t_max, law
         for i in range(m):
             g0[i] = g[i]
         if _same_pattern(st, pat):
-            _direction(W, Wn, r, D, st, idx, closed, dg, dl, acc_n, fac)
+            _direction(W, Wn, r, D, st, idx, closed, dg, dl, acc_n, fac, True)
             for i in range(m):
                 g[i] = g0[i] + dg[i]
             _evaluate(g, g_e, c_prev, speed, area, eps_n, eps_t_max, law, lam, D, loc, st)
@@ -434,7 +437,7 @@ def newton(W, Wn, g_hat, g, lam, g_e, c_prev, speed, area, eps_n, eps_t_max, law
         _refactor(W, D, st, idx, closed, fac)
         if closed > 0:
             stats[1] += 1
-        _direction(W, Wn, r, D, st, idx, closed, dg, dl, acc_n, fac)
+        _direction(W, Wn, r, D, st, idx, closed, dg, dl, acc_n, fac, False)
         alpha = 1.0
         for ls in range(13):
             for i in range(m):
