@@ -24,8 +24,9 @@ so the whole linear structure is
 (H = diag(h_i), h_i the Newmark compliance of mode i, q_hat the part of q_n+1
 known from step n).  The relative displacements of the pairs then satisfy
 g = g_hat + W lambda(g), W the dense interface block of D_Y, which
-solver/reduced_kernel.py solves by Newton each step; the rest is matrix-vector
-products with a few hundred rows.
+solver/interface_solve.py solves by Newton each step of the time loop
+(solver/reduced_kernel.py); the rest is matrix-vector products with a few
+hundred rows.
 """
 
 from __future__ import annotations
