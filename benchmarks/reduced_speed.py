@@ -13,7 +13,8 @@ the time loops, and of the explicit time loop to the whole reduced run
 (set-up and analysis included, which leaves out the explicit run's own).
 ``--explicit-full`` runs the explicit sweep whole instead.  Usage::
 
-    python benchmarks/reduced_speed.py [--case transverse-20] [--explicit-samples 50]
+    python benchmarks/reduced_speed.py [--case transverse-20] [--window 0.2] \
+        [--explicit-samples 200]
 """
 
 from __future__ import annotations
@@ -35,8 +36,8 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--case", default="transverse-20")
     ap.add_argument("--set", action="append", default=[], help="extra KEY=VALUE overrides")
-    ap.add_argument("--window", type=float, default=0.05, help="reduced window (s simulated)")
-    ap.add_argument("--explicit-samples", type=int, default=50, help="explicit samples per window")
+    ap.add_argument("--window", type=float, default=0.2, help="reduced window (s simulated)")
+    ap.add_argument("--explicit-samples", type=int, default=200, help="explicit samples per window")
     ap.add_argument("--explicit-full", action="store_true", help="run the explicit sweep whole")
     args = ap.parse_args()
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, {platform.python_version()}")
