@@ -1,5 +1,5 @@
 """Transient solvers: explicit central difference (explicit.py, kernel.py) and the
-reduced-order solver (reduced.py, reduced_kernel.py), with one interface:
+reduced-order solver (reduced.py, reduced_kernel.py, interface_solve.py), with one interface:
 ``prepare(cfg, model)``, ``initial_state(model, problem)``, ``advance(problem,
 state, n_samples)`` and the state type ``STATE``."""
 
