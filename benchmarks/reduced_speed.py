@@ -85,8 +85,9 @@ def main() -> None:
 
 def _interleaved(cfg_r, cfg_e, window: float, explicit_samples: int):
     """Both time loops through the same stretch of machine time (see the module docstring)."""
-    pe = explicit.prepare(cfg_e, build_model(cfg_e))
-    se = explicit.initial_state(build_model(cfg_e), pe)
+    model_e = build_model(cfg_e)
+    pe = explicit.prepare(cfg_e, model_e)
+    se = explicit.initial_state(model_e, pe)
     explicit.advance(pe, se, 2)  # compile (or load the numba cache)
     model = build_model(cfg_r)
     pr = reduced.prepare(cfg_r, model)

@@ -101,15 +101,15 @@ def test_split_reproduces_the_tangent():
         for _ in range(20):
             d = _tangent(rng, state)[None]
             u = np.zeros((1, 3, 3))
-            v = np.zeros((1, 3, 3))
+            v = np.zeros((3, 3))
             rank = isv._split(d, 0, state, u, v)
             assert rank == (3 if state == STICK else 2)
-            np.testing.assert_allclose(u[0] @ v[0].T, d[0], rtol=0, atol=1e-14)
+            np.testing.assert_allclose(u[0] @ v.T, d[0], rtol=0, atol=1e-14)
 
 
 def test_a_slip_block_that_is_not_rank_one_keeps_three_columns():
     d = np.array([[[-1.0, 0.0, 0.0], [0.2, -0.8, 0.1], [0.3, 0.1, -0.5]]])
     u = np.zeros((1, 3, 3))
-    v = np.zeros((1, 3, 3))
+    v = np.zeros((3, 3))
     assert isv._split(d, 0, SLIP, u, v) == 3
-    np.testing.assert_allclose(u[0] @ v[0].T, d[0], rtol=0, atol=1e-15)
+    np.testing.assert_allclose(u[0] @ v.T, d[0], rtol=0, atol=1e-15)

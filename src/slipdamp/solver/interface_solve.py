@@ -183,11 +183,12 @@ def new_factors(n):
     (K, lu_i, lu_c, pat, U, V, rank, off, z, Wc, WUt, row_at, row_v): K (9 n^2) the LU of
     the capacitance matrix, k x k column-major in its first k^2 entries;
     lu_i, lu_c LAPACK's pivots and scratch; pat (n + 1) the open/stick/slip
-    states the factors belong to and a valid flag; U, V (n, 3, 3) and rank
-    (n) each pair's split D_p = U_p V_p^T; off (n + 1) the first unknown of
-    the a-th closed pair in K (off[closed] = k); row_at (3 n) and row_v
-    (3 n, 3) for unknown i of K the first row 3a of its pair in the closed
-    block and its column of V; z (3 n), Wc and WUt (9 n^2) scratch.
+    states the factors belong to and a valid flag; U (n, 3, 3) and rank (n)
+    each pair's split D_p = U_p V_p^T, V (3, 3) scratch for one V_p; off
+    (n + 1) the first unknown of the a-th closed pair in K (off[closed] = k);
+    row_at (3 n) and row_v (3 n, 3) for unknown i of K the first row 3a of
+    its pair in the closed block and its column of V_p; z (3 n), Wc and WUt
+    (9 n^2) scratch.
     """
     m = 3 * n
     return (
@@ -196,7 +197,7 @@ def new_factors(n):
         np.zeros(1, dtype=np.int8),
         np.zeros(n + 1, dtype=np.int8),
         np.zeros((n, 3, 3)),
-        np.zeros((n, 3, 3)),
+        np.zeros((3, 3)),
         np.zeros(n, dtype=np.int64),
         np.zeros(n + 1, dtype=np.int64),
         np.zeros(m),
@@ -227,7 +228,7 @@ def _same_pattern(st, pat):
 
 @numba.njit(cache=True)
 def _split(D, p, state, U, V):
-    """D_p = U_p V_p^T with the fewest columns; returns their number (1-3).
+    """D_p = U_p V^T with the fewest columns (U into U[p], V (3, 3)); returns their number.
 
     A slip pair's tangent is  D_p = a e_N^T + [0; T] [0, I]  with a its
     normal column and T (2 x 2) the tangential block, symmetric and of rank 1
@@ -238,14 +239,14 @@ def _split(D, p, state, U, V):
     for i in range(3):
         for j in range(3):
             U[p, i, j] = 0.0
-            V[p, i, j] = 0.0
+            V[i, j] = 0.0
     if state == SLIP and D[p, 0, 1] == 0.0 and D[p, 0, 2] == 0.0:
         t00, t01, t10, t11 = D[p, 1, 1], D[p, 1, 2], D[p, 2, 1], D[p, 2, 2]
         n0 = t00 * t00 + t10 * t10
         n1 = t01 * t01 + t11 * t11
         for i in range(3):
             U[p, i, 0] = D[p, i, 0]
-        V[p, 0, 0] = 1.0
+        V[0, 0] = 1.0
         if n0 + n1 == 0.0:
             return 1
         t1, t2 = (t00, t10) if n0 >= n1 else (t01, t11)
@@ -258,11 +259,11 @@ def _split(D, p, state, U, V):
         if e <= RANK1_TOL * (n0 + n1):
             U[p, 1, 1] = c * t1
             U[p, 2, 1] = c * t2
-            V[p, 1, 1] = t1
-            V[p, 2, 1] = t2
+            V[1, 1] = t1
+            V[2, 1] = t2
             return 2
     for i in range(3):
-        V[p, i, i] = 1.0
+        V[i, i] = 1.0
         for j in range(3):
             U[p, i, j] = D[p, i, j]
     return 3
@@ -287,9 +288,9 @@ def _refactor(W, D, st, idx, closed, fac):
         off[a] = k
         for i in range(rank[p]):
             row_at[k + i] = 3 * a
-            row_v[k + i, 0] = V[p, 0, i]
-            row_v[k + i, 1] = V[p, 1, i]
-            row_v[k + i, 2] = V[p, 2, i]
+            row_v[k + i, 0] = V[0, i]
+            row_v[k + i, 1] = V[1, i]
+            row_v[k + i, 2] = V[2, i]
         k += rank[p]
     off[closed] = k
     for p in range(n):
