@@ -76,19 +76,21 @@ def test_capacitance_direction_is_the_newton_direction(states):
     isv._refactor(w, d, st, idx, closed, fac)
     dg = np.zeros(m)
     dl = np.zeros(m)
-    wn = np.ascontiguousarray(w[:, 0::3])
-    isv._direction(w, wn, r, d, st, idx, closed, dg, dl, np.zeros(m), fac, False)
+    isv._direction(w, r, d, st, idx, closed, dg, dl, fac, False)
     big_d = np.zeros((m, m))
     for p in range(n):
         big_d[3 * p : 3 * p + 3, 3 * p : 3 * p + 3] = d[p]
     expected = np.linalg.solve(np.eye(m) - w @ big_d, -r)
     rows = _tracked_rows(st)
     np.testing.assert_allclose(dg[rows], expected[rows], rtol=1e-10, atol=1e-12)
+    untracked = np.setdiff1d(np.arange(m), rows)
+    assert np.all(dg[untracked] == 0.0)  # an open pair's tangential rows stay put
     # the chord form (force change by the current tangent) is the same step at the
     # point the factors belong to
     dg_chord = np.zeros(m)
-    isv._direction(w, wn, r, d, st, idx, closed, dg_chord, dl, np.zeros(m), fac, True)
+    isv._direction(w, r, d, st, idx, closed, dg_chord, dl, fac, True)
     np.testing.assert_allclose(dg_chord[rows], expected[rows], rtol=1e-10, atol=1e-12)
+    assert np.all(dg_chord[untracked] == 0.0)
     # the unknowns of K: 3 per stick pair, 2 per slip pair, 1 per frictionless one
     ranks = {STICK: 3, SLIP: 2, OPEN: 0}
     k = sum(1 if s == "frictionless" else ranks[s] for s in states)
@@ -113,3 +115,29 @@ def test_a_slip_block_that_is_not_rank_one_keeps_three_columns():
     v = np.zeros((3, 3))
     assert isv._split(d, 0, SLIP, u, v) == 3
     np.testing.assert_allclose(u[0] @ v.T, d[0], rtol=0, atol=1e-15)
+
+
+def test_residual_and_the_pair_forces_share_of_every_row():
+    """r = g - g_hat - W lambda on the tracked rows, 0 on an open pair's tangential
+    rows; t = W lambda on every row (the outputs of an open pair come from it)."""
+    states = [STICK, OPEN, SLIP, OPEN, STICK]
+    w, _, st, _ = _problem(states, seed=4)
+    n = len(states)
+    m = 3 * n
+    rng = np.random.default_rng(5)
+    g_hat, g, lam = rng.standard_normal((3, m))
+    for p in range(n):
+        if st[p] == OPEN:
+            lam[3 * p : 3 * p + 3] = 0.0  # the law gives an open pair no force
+    idx = np.zeros(n, dtype=np.int64)
+    r = np.full(m, np.nan)
+    t = np.full(m, np.nan)
+    res, r2, closed = isv._residual(w, g_hat, g, lam, st, idx, r, t)
+    np.testing.assert_allclose(t, w @ lam, rtol=1e-13, atol=1e-14)
+    rows = _tracked_rows(st)
+    expected = (g - g_hat - w @ lam)[rows]
+    np.testing.assert_allclose(r[rows], expected, rtol=1e-13, atol=1e-14)
+    assert np.all(r[np.setdiff1d(np.arange(m), rows)] == 0.0)
+    assert closed == 3 and list(idx[:closed]) == [0, 2, 4]
+    assert res == pytest.approx(np.abs(expected).max())
+    assert r2 == pytest.approx((expected**2).sum())

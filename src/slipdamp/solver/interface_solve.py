@@ -116,56 +116,51 @@ def _evaluate(g, g_e, c_prev, speed, area, eps_n, eps_t_max, law, lam, D, loc, s
 
 
 @numba.njit(cache=True)
-def _add_w(W, Wn, idx, closed, f, out, scale, acc_n):
-    """out += scale W f, for f non-zero on the closed pairs' rows only, on the rows
-    that matter: the normal row of every pair and the tangential rows of the
-    closed ones.
+def _add_w(W, idx, closed, f, out, scale):
+    """out += scale W f on every row, for f non-zero on the closed pairs' rows only.
 
-    W is symmetric, so its columns are read as rows; Wn = W[:, normal rows]
-    (3 n, n) keeps the normal part contiguous.  acc_n (n) is scratch.
+    W is symmetric, so W f is the sum of the closed pairs' rows of W scaled by
+    f: contiguous rows, no gathers.
     """
-    n = Wn.shape[1]
-    for p in range(n):
-        acc_n[p] = 0.0
+    m = W.shape[0]
     for k in range(closed):
         q = 3 * idx[k]
         for j in range(3):
-            c = f[q + j]
-            for p in range(n):
-                acc_n[p] += Wn[q + j, p] * c
-    for p in range(n):
-        out[3 * p] += scale * acc_n[p]
-    for a in range(closed):
-        pa = idx[a]
-        for i in range(1, 3):
-            row = 3 * pa + i
-            v = 0.0
-            for k in range(closed):
-                q = 3 * idx[k]
-                v += W[row, q] * f[q] + W[row, q + 1] * f[q + 1] + W[row, q + 2] * f[q + 2]
-            out[row] += scale * v
+            c = scale * f[q + j]
+            wrow = W[q + j]
+            for i in range(m):
+                out[i] += wrow[i] * c
+
+
+@numba.njit(cache=True, inline="always")
+def _clear_open_tangential(st, v):
+    """Zero an open pair's tangential rows (they do not enter the law)."""
+    for p in range(st.shape[0]):
+        if st[p] == OPEN:
+            v[3 * p + 1] = 0.0
+            v[3 * p + 2] = 0.0
 
 
 @numba.njit(cache=True)
-def _residual(W, Wn, g_hat, g, lam, st, idx, r, acc_n):
+def _residual(W, g_hat, g, lam, st, idx, r, t):
     """r = g - g_hat - W lambda on the rows that matter: all three of a closed pair,
     the normal one of an open pair (its tangential rows do not enter the law;
-    they are set to 0).  Returns (max |r|, |r|^2, closed count); ``idx``
+    they are set to 0).  t = W lambda on every row (the pair forces' share of
+    the displacements).  Returns (max |r|, |r|^2, closed count); ``idx``
     lists the closed pairs.
     """
     n = st.shape[0]
     c = 0
     for p in range(n):
-        r[3 * p] = g[3 * p] - g_hat[3 * p]
         if st[p] != OPEN:
             idx[c] = p
             c += 1
-            r[3 * p + 1] = g[3 * p + 1] - g_hat[3 * p + 1]
-            r[3 * p + 2] = g[3 * p + 2] - g_hat[3 * p + 2]
-        else:
-            r[3 * p + 1] = 0.0
-            r[3 * p + 2] = 0.0
-    _add_w(W, Wn, idx, c, lam, r, -1.0, acc_n)
+    for i in range(3 * n):
+        t[i] = 0.0
+    _add_w(W, idx, c, lam, t, 1.0)
+    for i in range(3 * n):
+        r[i] = g[i] - g_hat[i] - t[i]
+    _clear_open_tangential(st, r)
     res = 0.0
     r2 = 0.0
     for i in range(3 * n):
@@ -330,7 +325,7 @@ def _refactor(W, D, st, idx, closed, fac):
 
 
 @numba.njit(cache=True)
-def _direction(W, Wn, r, D, st, idx, closed, dg, dl, acc_n, fac, chord):
+def _direction(W, r, D, st, idx, closed, dg, dl, fac, chord):
     """Newton direction with the stored factors: d = -r + W dl,  K z = -V^T r.
 
     The closed rows come from the stored factors, d_C = (J0^-1 (-r))_C =
@@ -362,29 +357,33 @@ def _direction(W, Wn, r, D, st, idx, closed, dg, dl, acc_n, fac, chord):
                 v += U[p, s, j] * z[o + j]
             dl[3 * p + s] = v
     if not chord:
-        _add_w(W, Wn, idx, closed, dl, dg, 1.0, acc_n)
+        _add_w(W, idx, closed, dl, dg, 1.0)
+        _clear_open_tangential(st, dg)
         return
-    # the closed rows d_C = -r_C + W_CC U z, and their force change by the current
-    # tangent, dl = D d_C
+    # the closed rows d_C = -r_C + W_CC U z = -r_C + WUt^T z (WUt from the
+    # factorisation), and their force change by the current tangent, dl = D d_C
+    nc = 3 * closed
     dc = fac[9]
+    WUt = fac[10][: k * nc].reshape((k, nc))
     for a in range(closed):
         for i in range(3):
-            row = W[3 * idx[a] + i]
-            v = -r[3 * idx[a] + i]
-            for b in range(closed):
-                q = 3 * idx[b]
-                v += row[q] * dl[q] + row[q + 1] * dl[q + 1] + row[q + 2] * dl[q + 2]
-            dc[3 * a + i] = v
+            dc[3 * a + i] = -r[3 * idx[a] + i]
+    for c in range(k):
+        zc = z[c]
+        wrow = WUt[c]
+        for i in range(nc):
+            dc[i] += wrow[i] * zc
     for a in range(closed):
         p = idx[a]
         for i in range(3):
             dl[3 * p + i] = (D[p, i, 0] * dc[3 * a] + D[p, i, 1] * dc[3 * a + 1]
                              + D[p, i, 2] * dc[3 * a + 2])
-    _add_w(W, Wn, idx, closed, dl, dg, 1.0, acc_n)
+    _add_w(W, idx, closed, dl, dg, 1.0)
+    _clear_open_tangential(st, dg)
 
 
 @numba.njit(cache=True)
-def newton(W, Wn, g_hat, g, lam, g_e, c_prev, speed, area, eps_n, eps_t_max, law,
+def newton(W, g_hat, g, lam, g_e, c_prev, speed, area, eps_n, eps_t_max, law,
            tol, max_iter, D, loc, st, idx, stats, work, fac):
     """Solve g = g_hat + W lambda(g) from the initial guess in ``g``; return iterations.
 
@@ -400,7 +399,8 @@ def newton(W, Wn, g_hat, g, lam, g_e, c_prev, speed, area, eps_n, eps_t_max, law
       limit, where a full step can cycle): the step is halved until |r|^2
       decreases (up to 12 times).
 
-    ``work`` (6, 3 n) is scratch; ``fac`` (:func:`new_factors`) carries the
+    ``work`` (5, 3 n) is scratch, and leaves work[4] = W lambda at the solution
+    (every row, open pairs' tangential ones included); ``fac`` (:func:`new_factors`) carries the
     factors from call to call.  stats: [iterations, factorisations,
     unconverged steps, largest unconverged residual (m)].
     """
@@ -410,10 +410,10 @@ def newton(W, Wn, g_hat, g, lam, g_e, c_prev, speed, area, eps_n, eps_t_max, law
     dg = work[1]
     g0 = work[2]
     dl = work[3]
-    acc_n = work[5]
+    t = work[4]
     pat = fac[3]
     _evaluate(g, g_e, c_prev, speed, area, eps_n, eps_t_max, law, lam, D, loc, st)
-    res, r2, closed = _residual(W, Wn, g_hat, g, lam, st, idx, r, acc_n)
+    res, r2, closed = _residual(W, g_hat, g, lam, st, idx, r, t)
     for it in range(max_iter):
         if res < tol:
             stats[0] += it
@@ -421,11 +421,11 @@ def newton(W, Wn, g_hat, g, lam, g_e, c_prev, speed, area, eps_n, eps_t_max, law
         for i in range(m):
             g0[i] = g[i]
         if _same_pattern(st, pat):
-            _direction(W, Wn, r, D, st, idx, closed, dg, dl, acc_n, fac, True)
+            _direction(W, r, D, st, idx, closed, dg, dl, fac, True)
             for i in range(m):
                 g[i] = g0[i] + dg[i]
             _evaluate(g, g_e, c_prev, speed, area, eps_n, eps_t_max, law, lam, D, loc, st)
-            res, r2_new, closed = _residual(W, Wn, g_hat, g, lam, st, idx, r, acc_n)
+            res, r2_new, closed = _residual(W, g_hat, g, lam, st, idx, r, t)
             if r2_new < r2:
                 if r2_new > CHORD_CONTRACTION * r2:
                     pat[n] = 0
@@ -434,17 +434,17 @@ def newton(W, Wn, g_hat, g, lam, g_e, c_prev, speed, area, eps_n, eps_t_max, law
             for i in range(m):
                 g[i] = g0[i]
             _evaluate(g, g_e, c_prev, speed, area, eps_n, eps_t_max, law, lam, D, loc, st)
-            res, r2, closed = _residual(W, Wn, g_hat, g, lam, st, idx, r, acc_n)
+            res, r2, closed = _residual(W, g_hat, g, lam, st, idx, r, t)
         _refactor(W, D, st, idx, closed, fac)
         if closed > 0:
             stats[1] += 1
-        _direction(W, Wn, r, D, st, idx, closed, dg, dl, acc_n, fac, False)
+        _direction(W, r, D, st, idx, closed, dg, dl, fac, False)
         alpha = 1.0
         for ls in range(13):
             for i in range(m):
                 g[i] = g0[i] + alpha * dg[i]
             _evaluate(g, g_e, c_prev, speed, area, eps_n, eps_t_max, law, lam, D, loc, st)
-            res, r2_new, closed = _residual(W, Wn, g_hat, g, lam, st, idx, r, acc_n)
+            res, r2_new, closed = _residual(W, g_hat, g, lam, st, idx, r, t)
             if r2_new < (1.0 - 1e-4 * alpha) * r2 or ls == 12:
                 break
             alpha *= 0.5

@@ -92,9 +92,8 @@ def static_solve(d_static, area, eps_n, eps_t_max, law, tol, max_iter,
     stats = np.zeros(4)
     speed = np.zeros(n)
     W = np.ascontiguousarray(d_static[:m, :m])
-    Wn = np.ascontiguousarray(W[:, 0::3])
-    newton(W, Wn, g_hat, g, lam, g_e, c_prev, speed, area, eps_n, eps_t_max,
-           law, tol, max_iter, D, loc, st, idx, stats, np.zeros((6, m)), new_factors(n))
+    newton(W, g_hat, g, lam, g_e, c_prev, speed, area, eps_n, eps_t_max,
+           law, tol, max_iter, D, loc, st, idx, stats, np.zeros((5, m)), new_factors(n))
     if stats[2] > 0:
         return False
     for i in range(m):
@@ -161,7 +160,7 @@ def _static_energy(r_y, phi, n_f):
 
 
 @numba.njit(cache=True)
-def _midpoint(dt, t_mid, exc, q, qd, phi, pstate, omega2, cdamp, h, phi_yT, d_yT, W, Wn, m,
+def _midpoint(dt, t_mid, exc, q, qd, phi, pstate, omega2, cdamp, h, phi_yT, d_yT, W, m,
               n_m,
               g_e, speed, c_prev, area, eps_n, eps_t_max, law, tol, max_iter,
               qhat, r, y_new, g_hat, g, lam, dphi, D, loc, st, idx, stats, work, fac, cw):
@@ -205,20 +204,19 @@ def _midpoint(dt, t_mid, exc, q, qd, phi, pstate, omega2, cdamp, h, phi_yT, d_yT
                 wrow = W[3 * p + j]
                 for i in range(m):
                     g[i] += wrow[i] * f
-    newton(W, Wn, g_hat, g, lam, g_e, c_prev, speed, area, eps_n, eps_t_max, law,
+    newton(W, g_hat, g, lam, g_e, c_prev, speed, area, eps_n, eps_t_max, law,
            tol, max_iter, D, loc, st, idx, stats, work, fac)
     return F
 
 
 @numba.njit(cache=True)
 def _accept(F, phi, y, h, phi_y, d_y, m, n_m, qhat, y_new, lam, dphi, st, now, pm, qmid, acc,
-            g, res, cw):
+            wl, cw):
     """Take the midpoint solution: forces, outputs, external work of the static part.
 
-    The pair rows the Newton iteration tracked (every normal row, the
-    tangential rows of the closed pairs) are y = g - r (= g_hat + W lambda);
-    the others (an open pair's tangential rows, the load and output rows)
-    y = y_new + D_Y[:, closed] lambda.  cw takes W phi of this midpoint.
+    The pair rows are y = y_new + W lambda, with W lambda (``wl``) from the
+    Newton iteration's last residual; the load and output rows
+    y = y_new + D_Y[:, closed] lambda.  cw takes W lambda of this midpoint.
     Returns the static parts (outputs minus modal parts) of u_load, f_0 . u, u_out.
     """
     n = st.shape[0]
@@ -241,21 +239,14 @@ def _accept(F, phi, y, h, phi_y, d_y, m, n_m, qhat, y_new, lam, dphi, st, now, p
             f = phi[q3 + j]
             for i in range(n_m):
                 pm[i] += phi_y[q3 + j, i] * f
-    for p in range(n):
-        y[3 * p] = g[3 * p] - res[3 * p]
-        if st[p] != OPEN:
-            y[3 * p + 1] = g[3 * p + 1] - res[3 * p + 1]
-            y[3 * p + 2] = g[3 * p + 2] - res[3 * p + 2]
-        else:
-            _row_with_forces(d_y, y_new, phi, now, n_now, 3 * p + 1, y)
-            _row_with_forces(d_y, y_new, phi, now, n_now, 3 * p + 2, y)
-    for i in range(m, n_y):
-        _row_with_forces(d_y, y_new, phi, now, n_now, i, y)
     w1 = cw[0]
     w0 = cw[1]
     for i in range(m):
+        y[i] = y_new[i] + wl[i]
         w0[i] = w1[i]
-        w1[i] = y[i] - y_new[i]
+        w1[i] = wl[i]
+    for i in range(m, n_y):
+        _row_with_forces(d_y, y_new, phi, now, n_now, i, y)
     s_load = y[m]
     s_f0 = y[m + 1]
     s_out = y[m + 2]
@@ -371,7 +362,6 @@ def run_chunk(
     n_y = n_f + 1
     n_m = q.shape[0]
     W = np.ascontiguousarray(d_y[:m, :m])
-    Wn = np.ascontiguousarray(W[:, 0::3])  # the normal columns (rows), contiguous
     d_yT = np.ascontiguousarray(d_y.T)  # columns of D_Y as contiguous rows
     phi_yT = np.ascontiguousarray(phi_y.T)
     pm = np.zeros(n_m)
@@ -382,7 +372,7 @@ def run_chunk(
     loc = np.zeros((n, 10))
     st = np.zeros(n, dtype=np.int8)
     idx = np.zeros(max(n, 1), dtype=np.int64)
-    work = np.zeros((6, m))
+    work = np.zeros((5, m))
     fac = new_factors(n)
     now = np.zeros(max(n, 1), dtype=np.int64)
     cw = np.zeros((2, m))
@@ -414,12 +404,12 @@ def run_chunk(
             s_out_old = acc[6]
             _channels(area, phi, y, c_prev, x_old)
             F = _midpoint(dt, t_n + 0.5 * dt, exc, q, qd, phi, pstate, omega2, cdamp, h, phi_yT,
-                          d_yT, W, Wn, m, n_m, g_e, speed, c_prev, area, eps_n, eps_t_max, law, tol,
+                          d_yT, W, m, n_m, g_e, speed, c_prev, area, eps_n, eps_t_max, law, tol,
                           max_iter, qhat, r, y_new, g_hat, g, lam, dphi, D, loc, st, idx, stats,
                           work, fac, cw)
             s_load, s_f0, s_out = _accept(
                 F, phi, y, h, phi_y, d_y, m, n_m, qhat, y_new, lam, dphi, st, now, pm, qmid, acc,
-                g, work[0], cw
+                work[4], cw
             )
             if n > 0:
                 _commit(loc, st, y, area, g_e, c_prev, speed, pstate, dt, fde_pair, acc, counts)
