@@ -139,3 +139,13 @@ def test_chunks_checkpoint_and_reruns_are_bit_identical(tmp_path):
         joined = np.concatenate([getattr(first, name), getattr(rest, name)])
         np.testing.assert_array_equal(getattr(whole, name), joined, err_msg=name)
     assert whole.energy[-1, 3] > 0  # something slipped
+
+
+@pytest.mark.parametrize(("slip", "length_m"), [("1e-6", 1e-9), ("0.025", 1e-8)])
+def test_newton_tolerance_scales_with_the_elastic_slip_up_to_10_nm(slip, length_m):
+    """max |r| < newton_tolerance x min(gamma_crit, 10 nm): a 1-nm elastic slip
+    tightens it; the paper's 25 um does not loosen it (the normal rows' scale)."""
+    cfg = case_config("pristine", SHORT + [DEBOND] + RED + [f"contact.elastic_slip_mm={slip}"])
+    p = reduced.prepare(cfg, build_model(cfg))
+    assert p.contact.gamma_crit == pytest.approx(float(slip) * 1e-3)
+    assert p.newton_tol == pytest.approx(cfg.solver.newton_tolerance * length_m, rel=1e-12)

@@ -153,8 +153,9 @@ class Solver(_Section):
     #: reduced solver: time steps per recorded sample (dt = 1 / (fs x this));
     #: 16 (3.125 us at 20 kHz) from the convergence study in docs/reduced.md
     reduced_steps_per_sample: Annotated[int, Field(ge=1, le=1000)] = 16
-    #: reduced solver: Newton stops when max |r| < this x contact elastic slip;
-    #: 3e-3 (3e-11 m by default) from the tolerance study in docs/reduced.md
+    #: reduced solver: Newton stops when max |r| < this x contact elastic slip
+    #: (at most 10 nm: solver/reduced.py NEWTON_LENGTH_MAX_M); 3e-3 (3e-11 m by
+    #: default) from the tolerance study in docs/reduced.md
     newton_tolerance: Annotated[float, Field(gt=0, le=1)] = 3.0e-3
     newton_max_iterations: Annotated[int, Field(ge=1, le=1000)] = 50
 

@@ -54,6 +54,15 @@ from .stability import courant_increment
 #: at the default fs = 4 f_end (the convergence study of docs/reduced.md)
 CUTOFF_PER_SAMPLE_RATE = 0.75
 
+#: the length solver.newton_tolerance multiplies: the elastic slip gamma_crit
+#: (the tangential rows' scale: a stick force mu p_N g_T / gamma_crit is then
+#: exact to that fraction of mu p_N), but at most this (m). The normal rows'
+#: scale is the penalty's penetration, which a larger elastic slip does not
+#: enlarge; the tolerance study (docs/reduced.md) was made at gamma_crit =
+#: 10 nm, and the paper's 25 um (tolerance 7.5e-8 m) failed the energy
+#: balance at 16 steps per sample.
+NEWTON_LENGTH_MAX_M = 1.0e-8
+
 
 @dataclass(frozen=True)
 class ReducedProblem:
@@ -254,7 +263,7 @@ def prepare(cfg: Config, model: Model) -> ReducedProblem:
         antialias_hz=fc,
         sos=np.ascontiguousarray(sos),
         cutoff_hz=float(cutoff),
-        newton_tol=s.newton_tolerance * cp.gamma_crit,
+        newton_tol=s.newton_tolerance * min(cp.gamma_crit, NEWTON_LENGTH_MAX_M),
         newton_max_iter=s.newton_max_iterations,
         has_static=bool(np.any(f_static)),
     )
