@@ -54,27 +54,19 @@ def _evaluate(g, g_e, c_prev, speed, area, eps_n, eps_t_max, law, lam, D, loc, s
     receives the pair forces on the upper twin in the same frames,
     (A p_N, -A tau_1, -A tau_2), and D (n, 3, 3) their derivatives by g
     (closed pairs only).  loc (n, 10): g_N, g_T1, g_T2, p_N, tau_1, tau_2,
-    g_e1, g_e2, frictional work per area, capped.  Returns the closed count.
+    g_e1, g_e2, frictional work per area, capped.
     """
     n = area.shape[0]
     T = np.empty((3, 3))
-    closed = 0
     for p in range(n):
         gn = g[3 * p]
         gt1 = g[3 * p + 1]
         gt2 = g[3 * p + 2]
+        # the pair's history: elastic slip, last committed slip, speed; its penalties
+        ge1, ge2, c1, c2, v = g_e[p, 0], g_e[p, 1], c_prev[p, 1], c_prev[p, 2], speed[p]
+        en, et = eps_n[p], eps_t_max[p]
         pn, s1, s2, e1, e2, state, cap, w = pair_law(
-            gn,
-            gt1,
-            gt2,
-            g_e[p, 0],
-            g_e[p, 1],
-            c_prev[p, 1],
-            c_prev[p, 2],
-            speed[p],
-            eps_n[p],
-            eps_t_max[p],
-            law,
+            gn, gt1, gt2, ge1, ge2, c1, c2, v, en, et, law
         )
         loc[p, 0] = gn
         loc[p, 1] = gt1
@@ -93,26 +85,11 @@ def _evaluate(g, g_e, c_prev, speed, area, eps_n, eps_t_max, law, lam, D, loc, s
         lam[3 * p + 2] = -A * s2
         if state == OPEN:
             continue
-        closed += 1
-        pair_tangent(
-            gn,
-            gt1,
-            gt2,
-            g_e[p, 0],
-            g_e[p, 1],
-            c_prev[p, 1],
-            c_prev[p, 2],
-            speed[p],
-            eps_n[p],
-            eps_t_max[p],
-            law,
-            T,
-        )
+        pair_tangent(gn, gt1, gt2, ge1, ge2, c1, c2, v, en, et, law, T)
         for j in range(3):
             D[p, 0, j] = A * T[0, j]
             D[p, 1, j] = -A * T[1, j]
             D[p, 2, j] = -A * T[2, j]
-    return closed
 
 
 @numba.njit(cache=True)
@@ -182,8 +159,8 @@ def new_factors(n):
     each pair's split D_p = U_p V_p^T, V (3, 3) scratch for one V_p; off
     (n + 1) the first unknown of the a-th closed pair in K (off[closed] = k);
     row_at (3 n) and row_v (3 n, 3) for unknown i of K the first row 3a of
-    its pair in the closed block and its column of V_p; z (3 n), Wc and WUt
-    (9 n^2) scratch.
+    its pair in the closed block and its column of V_p; WUt (9 n^2) (W_CC U)^T,
+    k x 3 closed, which the chord steps read; z (3 n) and Wc (9 n^2) scratch.
     """
     m = 3 * n
     return (
@@ -385,7 +362,9 @@ def _direction(W, r, D, st, idx, closed, dg, dl, fac, chord):
 @numba.njit(cache=True)
 def newton(W, g_hat, g, lam, g_e, c_prev, speed, area, eps_n, eps_t_max, law,
            tol, max_iter, D, loc, st, idx, stats, work, fac):
-    """Solve g = g_hat + W lambda(g) from the initial guess in ``g``; return iterations.
+    """Solve g = g_hat + W lambda(g) from the initial guess in ``g``.
+
+    Returns the number of pairs closed at the solution; ``idx`` lists them.
 
     Semismooth Newton whose factorisation is reused while the open/stick/slip
     pattern of the pairs is the one it was computed for:
@@ -417,7 +396,7 @@ def newton(W, g_hat, g, lam, g_e, c_prev, speed, area, eps_n, eps_t_max, law,
     for it in range(max_iter):
         if res < tol:
             stats[0] += it
-            return it
+            return closed
         for i in range(m):
             g0[i] = g[i]
         if _same_pattern(st, pat):
@@ -450,9 +429,8 @@ def newton(W, g_hat, g, lam, g_e, c_prev, speed, area, eps_n, eps_t_max, law,
             alpha *= 0.5
         r2 = r2_new
     stats[0] += max_iter
-    if res < tol:
-        return max_iter
-    stats[2] += 1
-    if res > stats[3]:
-        stats[3] = res
-    return max_iter
+    if not res < tol:  # NaN counts as unconverged
+        stats[2] += 1
+        if res > stats[3]:
+            stats[3] = res
+    return closed

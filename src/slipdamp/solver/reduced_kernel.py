@@ -167,7 +167,8 @@ def _midpoint(dt, t_mid, exc, q, qd, phi, pstate, omega2, cdamp, h, phi_yT, d_yT
     """Predictor and interface solve of one step of length ``dt`` (nothing committed).
 
     Leaves q_hat, r' (modes), y_new (outputs without pair forces), lam (pair
-    forces at the midpoint), st/loc (the law there); returns F(t_mid).
+    forces at the midpoint), st/loc (the law there), idx the closed pairs;
+    returns F(t_mid) and their number.
     cw (2, 3 n): W phi at the last two midpoints (:func:`_contact_displacements`).
     """
     n = area.shape[0]
@@ -186,7 +187,7 @@ def _midpoint(dt, t_mid, exc, q, qd, phi, pstate, omega2, cdamp, h, phi_yT, d_yT
         for i in range(n_y):
             y_new[i] += phi_yT[j, i] * c
     if n == 0:
-        return F
+        return F, 0
     # initial guess: the forces of the pairs closed at the last midpoint extrapolated
     # from the last two, g = g_hat + W_.was (phi + dphi) = g_hat + 2 W phi - W phi_prev
     # + W_.opened phi_prev (a pair open at the last midpoint contributes nothing)
@@ -204,28 +205,23 @@ def _midpoint(dt, t_mid, exc, q, qd, phi, pstate, omega2, cdamp, h, phi_yT, d_yT
                 wrow = W[3 * p + j]
                 for i in range(m):
                     g[i] += wrow[i] * f
-    newton(W, g_hat, g, lam, g_e, c_prev, speed, area, eps_n, eps_t_max, law,
-           tol, max_iter, D, loc, st, idx, stats, work, fac)
-    return F
+    closed = newton(W, g_hat, g, lam, g_e, c_prev, speed, area, eps_n, eps_t_max, law,
+                    tol, max_iter, D, loc, st, idx, stats, work, fac)
+    return F, closed
 
 
 @numba.njit(cache=True)
-def _accept(F, phi, y, h, phi_y, d_y, m, n_m, qhat, y_new, lam, dphi, st, now, pm, qmid, acc,
-            wl, cw):
+def _accept(F, phi, y, h, phi_y, d_y, m, n_m, qhat, y_new, lam, dphi, now, n_now, pm, qmid,
+            acc, wl, cw):
     """Take the midpoint solution: forces, outputs, external work of the static part.
 
     The pair rows are y = y_new + W lambda, with W lambda (``wl``) from the
     Newton iteration's last residual; the load and output rows
     y = y_new + D_Y[:, closed] lambda.  cw takes W lambda of this midpoint.
+    ``now`` lists the ``n_now`` closed pairs (the Newton iteration's).
     Returns the static parts (outputs minus modal parts) of u_load, f_0 . u, u_out.
     """
-    n = st.shape[0]
     n_y = y.shape[0]
-    n_now = 0
-    for p in range(n):
-        if st[p] != OPEN:
-            now[n_now] = p
-            n_now += 1
     F_prev = phi[m]
     for i in range(m):
         dphi[i] = lam[i] - phi[i]
@@ -374,7 +370,6 @@ def run_chunk(
     idx = np.zeros(max(n, 1), dtype=np.int64)
     work = np.zeros((5, m))
     fac = new_factors(n)
-    now = np.zeros(max(n, 1), dtype=np.int64)
     cw = np.zeros((2, m))
     qhat = np.zeros(n_m)
     qmid = np.zeros(n_m)
@@ -403,13 +398,14 @@ def run_chunk(
             w_static_old = acc[9]
             s_out_old = acc[6]
             _channels(area, phi, y, c_prev, x_old)
-            F = _midpoint(dt, t_n + 0.5 * dt, exc, q, qd, phi, pstate, omega2, cdamp, h, phi_yT,
-                          d_yT, W, m, n_m, g_e, speed, c_prev, area, eps_n, eps_t_max, law, tol,
-                          max_iter, qhat, r, y_new, g_hat, g, lam, dphi, D, loc, st, idx, stats,
-                          work, fac, cw)
+            F, closed = _midpoint(
+                dt, t_n + 0.5 * dt, exc, q, qd, phi, pstate, omega2, cdamp, h, phi_yT, d_yT, W, m,
+                n_m, g_e, speed, c_prev, area, eps_n, eps_t_max, law, tol, max_iter, qhat, r,
+                y_new, g_hat, g, lam, dphi, D, loc, st, idx, stats, work, fac, cw
+            )
             s_load, s_f0, s_out = _accept(
-                F, phi, y, h, phi_y, d_y, m, n_m, qhat, y_new, lam, dphi, st, now, pm, qmid, acc,
-                work[4], cw
+                F, phi, y, h, phi_y, d_y, m, n_m, qhat, y_new, lam, dphi, idx, closed, pm, qmid,
+                acc, work[4], cw
             )
             if n > 0:
                 _commit(loc, st, y, area, g_e, c_prev, speed, pstate, dt, fde_pair, acc, counts)
