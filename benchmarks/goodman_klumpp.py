@@ -44,8 +44,10 @@ from pathlib import Path
 import numpy as np
 
 from slipdamp.config import case_config
-from slipdamp.contact.law import SLIP, STICK
+from slipdamp.contact.law import CAPPED
+from slipdamp.contact.states import OPEN, SLIP, STICK
 from slipdamp.model import build_model
+from slipdamp.record import schema
 from slipdamp.solver.explicit import advance, initial_state, prepare
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -170,17 +172,17 @@ def split_tip_load(problem, model, beam: Beam):
     """
     k = tip_pair(model, beam)
     lo, up = int(model.pairs.lower[k]), int(model.pairs.upper[k])
-    return dataclasses.replace(
-        problem,
-        load_dofs=np.array([3 * lo + 2, 3 * up + 2, 3 * up + 2]),
-        load_dir=np.array([0.5, 0.5, 0.0]),
+    load = problem.load._replace(
+        dofs=np.array([3 * lo + 2, 3 * up + 2, 3 * up + 2]),
+        direction=np.array([0.5, 0.5, 0.0]),
         out_dof=3 * up + 2,
     )
+    return dataclasses.replace(problem, load=load)
 
 
 def advance_all(problem, state):
-    """advance() to the end of the run."""
-    return advance(problem, state, problem.n_samples - state.sample)
+    """advance() to the end of the run; the records of every sample."""
+    return advance(problem, state, problem.grid.n_samples - state.sample).buffers
 
 
 def slip_onset(rec, model, beam: Beam, run: Run, fs: float):
@@ -221,27 +223,31 @@ def run_case(beam: Beam, run: Run, p: float) -> dict:
     t1 = time.perf_counter()
     rec = advance_all(problem, state)
     wall = time.perf_counter() - t1
-    fs = problem.sample_rate
+    fs = problem.grid.sample_rate
     T = 1.0 / run.freq_hz
     i0 = int(round(run.settle_cycles * T * fs))
     i1 = int(round((run.settle_cycles + 1.0) * T * fs))
     e = rec.energy
     cyc = slice(i0, i1 + 1)
     x_on, drop_on = slip_onset(rec, model, beam, run, fs)
+
+    def change(column):
+        return float(e[i1, column] - e[i0, column])
+
     return {
         "p": p,
-        "D_fe": float(e[i1, 3] - e[i0, 3]),
+        "D_fe": change(schema.FRICTION),
         "D_cf": float(beam.loss(p)),
-        "W_ext": float(e[i1, 4] - e[i0, 4]),
-        "E_visc": float(e[i1, 5] - e[i0, 5]),
-        "open_max": float((rec.counts[cyc, 0] / rec.counts[cyc].sum(axis=1)).max()),
-        "capped": float(state.acc[3]),
-        "F": rec.filtered[cyc, 0].copy(),
-        "u": rec.filtered[cyc, 1].copy(),
+        "W_ext": change(schema.EXTERNAL_WORK),
+        "E_visc": change(schema.VISCOUS),
+        "open_max": float((rec.counts[cyc, OPEN] / rec.counts[cyc].sum(axis=1)).max()),
+        "capped": float(state.arrays.work[CAPPED]),
+        "F": rec.filtered[cyc, schema.CH_FORCE].copy(),
+        "u": rec.filtered[cyc, schema.CH_DISPLACEMENT].copy(),
         "x_onset": x_on,
         "drop_onset": drop_on,
-        "n_steps": problem.n_steps,
-        "dt": problem.dt,
+        "n_steps": problem.grid.n_steps,
+        "dt": problem.grid.dt,
         "dofs": model.n_dofs,
         "setup_s": t1 - t0,
         "wall_s": wall,

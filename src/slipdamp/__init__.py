@@ -1,8 +1,12 @@
-"""slipdamp: friction-induced modal dissipation in laminated beams with debonding."""
+"""slipdamp: friction-induced modal dissipation in laminated beams with debonding.
+
+The command line (``slipdamp``) is a thin layer over the jobs in
+:mod:`slipdamp.jobs`; the layers below them (model, modes, solver, analysis,
+record) are plain functions and dataclasses a notebook can call directly.
+"""
 
 from ._numba_cache import configure as _configure_numba_cache
-
-__version__ = "0.1.0"
+from ._version import __version__
 
 _configure_numba_cache()
 
@@ -12,3 +16,6 @@ def load(run_dir):
     from .record.xr import load as _load
 
     return _load(run_dir)
+
+
+__all__ = ["__version__", "load"]

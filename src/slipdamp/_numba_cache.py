@@ -1,11 +1,13 @@
 """Numba's on-disk cache, keyed by the package's source.
 
 Numba invalidates a cached kernel only when the file that defines it changes;
-``run_chunk`` (solver/kernel.py) inlines the contact law (contact/law.py) and
-the force signal (excitation/signals.py), whose edits would otherwise be
-ignored.  The cache therefore lives in a directory named after a hash of the
-source files of the compiled packages (contact/, excitation/, solver/): any
-change there compiles afresh, edits elsewhere keep the cache.  A user's own
+the time loops (solver/explicit/kernel.py, solver/reduced/kernel.py) inline
+the contact law (contact/law.py), the force signal (excitation/signals.py)
+and the record's channel layout and energy columns (record/schema.py), whose
+edits would otherwise be ignored.  The cache therefore lives in a directory
+named after a hash of the source files of the packages they compile from
+(contact/, excitation/, record/, solver/): any change there compiles afresh,
+edits elsewhere keep the cache.  A user's own
 ``NUMBA_CACHE_DIR`` is respected.
 """
 
@@ -15,8 +17,8 @@ import hashlib
 import os
 from pathlib import Path
 
-#: the packages whose compiled functions inline one another (the only numba code)
-COMPILED = ("contact", "excitation", "solver")
+#: the packages whose functions and constants the compiled kernels take in
+COMPILED = ("contact", "excitation", "record", "solver")
 
 
 def source_hash() -> str:

@@ -1,8 +1,10 @@
 """Command-line interface: a thin layer over the Python API.
 
-Exit status (DESIGN.md section 8): 0 success; 2 invalid input (one line on
-stderr, ``error: <key or file>: <reason>``, nothing written); 1 a job that
-failed while running.
+Argument parsing and printing only: every command calls a job of
+:mod:`slipdamp.jobs` (or a writer of :mod:`slipdamp.interop`).  Exit status
+(docs/config.md): 0 success; 2 invalid input (one line on stderr,
+``error: <key or file>: <reason>``, nothing written); 1 a job that failed
+while running.
 """
 
 from __future__ import annotations
@@ -13,12 +15,24 @@ import sys
 import time
 from pathlib import Path
 
-from . import __version__
+from ._version import __version__
 from .config import CASES, Config, case_config, config_hash, load_config, to_toml
 from .errors import InputError, RecordWriteError, RunError
 
+# Each command imports its job when it runs, so that ``slipdamp --help`` and the
+# quick commands start in a fraction of a second (the solvers pull in numba,
+# the figures matplotlib).
 
-def _add_config(p: argparse.ArgumentParser, required: bool = True) -> None:
+#: choices of ``export-inp`` (interop/inp.py STEPS, INTERFACES) and of the
+#: built-in studies (studies/builtin.py BUILTIN), spelled here for the same reason;
+#: tests/unit/test_cli.py checks them against their sources
+INP_STEPS = ("frequency", "transient")
+INP_INTERFACES = ("open", "bonded", "contact")
+BUILTIN_STUDIES = ("cof", "pattern", "position", "size", "elastic-slip")
+SOLVER_KINDS = ("explicit", "reduced")
+
+
+def _add_config(p: argparse.ArgumentParser) -> None:
     p.add_argument("config", nargs="?", metavar="CONFIG", help="TOML configuration file")
     p.add_argument("--case", choices=list(CASES), help="use a named case instead of CONFIG")
     p.add_argument(
@@ -97,7 +111,8 @@ def cmd_validate(args) -> int:
 
 
 def cmd_modes(args) -> int:
-    from .modes.job import format_table, modal_analysis, write_modes
+    from .jobs.modes import write_modes
+    from .modes.report import format_table, modal_analysis
 
     cfg = _config(args)
     out = _out_dir(args.out)
@@ -121,73 +136,83 @@ def cmd_show(args) -> int:
 
 def cmd_export_inp(args) -> int:
     from .interop.inp import write_inp
-    from .interop.inp_transient import write_transient_inp
     from .model import build_model
 
     cfg = _config(args)
     path = _out_file(args.out, (".inp",))
-    title = f"slipdamp {config_hash(cfg)}"
-    full = any(v is not None for v in (args.step, args.interface, args.duration_s, args.dt_s))
-    if not full:  # the modal deck of earlier versions (debonded surfaces free)
-        write_inp(build_model(cfg), path, n_modes=cfg.modes.count, title=title)
-        print(f"wrote {path}")
-        return 0
     timing = args.duration_s is not None or args.dt_s is not None
     step = args.step or ("transient" if timing else "frequency")
     interface = args.interface or ("contact" if step == "transient" else "open")
-    options = dict(step=step, interface=interface, duration_s=args.duration_s, dt_s=args.dt_s)
-    write_transient_inp(cfg, build_model(cfg), path, title=title, **options)
+    write_inp(
+        cfg,
+        build_model(cfg),
+        path,
+        step=step,
+        interface=interface,
+        duration_s=args.duration_s,
+        dt_s=args.dt_s,
+        title=f"slipdamp {config_hash(cfg)}",
+    )
     print(f"wrote {path} ({step} step, interface {interface}, {path.stat().st_size / 1e6:.2f} MB)")
     return 0
 
 
+#: summary keys ``slipdamp run`` prints
+RUN_KEYS = (
+    "n_dofs",
+    "n_contact_pairs",
+    "dt_s",
+    "n_steps",
+    "t_end_s",
+    "integration_wall_time_s",
+    "us_per_step",
+    "fde_j",
+    "afdp_w",
+    "energy_balance_error",
+    "fraction_open",
+    "fraction_stick",
+    "fraction_slip",
+)
+
+
 def cmd_run(args) -> int:
-    from .run import check_out_dir, run
+    from .jobs.run import check_out_dir, run
 
     cfg = _config(args)
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise InputError(str(out), "exists and is not a directory")
     check_out_dir(out, args.resume, args.overwrite)
-    summary = run(cfg, out, resume=args.resume, overwrite=args.overwrite, progress=not args.quiet)
-    keys = (
-        "n_dofs",
-        "n_contact_pairs",
-        "dt_s",
-        "n_steps",
-        "t_end_s",
-        "integration_wall_time_s",
-        "us_per_step",
-        "fde_j",
-        "afdp_w",
-        "energy_balance_error",
-        "fraction_open",
-        "fraction_stick",
-        "fraction_slip",
-    )
-    for k in keys:
+    outcome = run(cfg, out, resume=args.resume, overwrite=args.overwrite, progress=not args.quiet)
+    summary = outcome.summary
+    for k in RUN_KEYS:
         print(f"{k:>24}: {summary[k]}")
-    if summary.get("analysis_error"):
-        print(f"warning: analysis skipped: {summary['analysis_error']}", file=sys.stderr)
+    if outcome.analysis_error:
+        print(f"warning: analysis skipped: {outcome.analysis_error}", file=sys.stderr)
     elif summary.get("eta_n") is not None:
         print(f"{'f1_hz':>24}: {summary['f1_hz']}")
         print(f"{'eta_n':>24}: " + " ".join(f"{v:.3g}" for v in summary["eta_n"]))
-    print(
-        f"wrote {out / 'results.h5'}, {out / 'summary.json'} "
-        "and the analysis (analysis.json, figures/)"
-    )
+    print(f"wrote {', '.join(str(out / name) for name in outcome.written)}")
     return 0
 
 
 def cmd_analyze(args) -> int:
-    from .analysis.job import AnalysisOptions, analyze
+    from .analysis import AnalysisOptions
+    from .jobs.analyze import analyze
 
     run_dir = Path(args.dir)
     if not run_dir.is_dir():
         raise InputError(str(run_dir), "not a directory")
     opts = AnalysisOptions(estimator=args.estimator, window=args.window, pair=args.pair)
-    out = analyze(run_dir, args.pristine, opts, figures=not args.no_figures)
-    _print_analysis(out)
+    a = analyze(run_dir, args.pristine, opts, figures=not args.no_figures)
+    peaks = ", ".join(f"{k} {v:.2f} Hz" for k, v in a.frf_peaks_hz.items())
+    print(f"{'f1_hz':>24}: {a.f1_hz:.3f} ({a.f1_source})")
+    print(f"{'frf_peaks':>24}: {peaks}")
+    print(f"{'afdp_w':>24}: {a.afdp_w:.4g}")
+    print(f"{'se_rms_1':>24}: {a.se_rms_1:.4g}")
+    print(f"{'eta_n':>24}: " + " ".join(f"{v:.3g}" for v in a.eta_n))
+    if a.nse is not None:
+        print(f"{'nse':>24}: {a.nse:.4f}")
     print(
         f"wrote {run_dir / 'analysis.json'}"
         + ("" if args.no_figures else f" and {run_dir / 'figures'}/")
@@ -195,24 +220,13 @@ def cmd_analyze(args) -> int:
     return 0
 
 
-def _print_analysis(out: dict) -> None:
-    peaks = ", ".join(f"{k} {v:.2f} Hz" for k, v in out["frf_peaks_hz"].items())
-    print(f"{'f1_hz':>24}: {out['f1_hz']:.3f} ({out['f1_source']})")
-    print(f"{'frf_peaks':>24}: {peaks}")
-    print(f"{'afdp_w':>24}: {out['afdp_w']:.4g}")
-    print(f"{'se_rms_1':>24}: {out['se_rms_1']:.4g}")
-    print(f"{'eta_n':>24}: " + " ".join(f"{v:.3g}" for v in out["eta_n"]))
-    if "nse" in out:
-        print(f"{'nse':>24}: {out['nse']:.4f}")
-
-
 def cmd_study(args) -> int:
-    from .studies import builtin_study, load_study, study_from_dict, study_job
+    from .jobs.study import study_job
+    from .studies import builtin_study, load_study, study_from_dict
 
     if (args.file is None) == (args.builtin is None):
         raise InputError("study", "give a STUDY.toml file or --builtin NAME (one of them)")
-    if args.workers is not None and args.workers < 1:
-        raise InputError("--workers", f"must be >= 1, got {args.workers}")
+    _check_workers(args)
     if args.builtin is not None:
         study = study_from_dict(builtin_study(args.builtin, quick=args.quick), name=args.builtin)
     else:
@@ -241,8 +255,10 @@ def cmd_export(args) -> int:
     if args.format == "uff":
         from .interop.uff import export_uff
 
-        path = export_uff(run_dir, args.out)
-        print(f"wrote {path}")
+        export = export_uff(run_dir, args.out)
+        print(f"wrote {export.path}: {', '.join(export.written)}")
+        for what in export.left_out:
+            print(f"left out {what}")
         return 0
     from .interop.vtk import export_vtk
 
@@ -252,11 +268,10 @@ def cmd_export(args) -> int:
 
 
 def cmd_reproduce(args) -> int:
-    from .reproduce import reproduce
+    from .jobs.reproduce import reproduce
 
     out = _out_dir(args.out)
-    if args.workers is not None and args.workers < 1:
-        raise InputError("--workers", f"must be >= 1, got {args.workers}")
+    _check_workers(args)
     index = reproduce(
         out,
         quick=args.quick,
@@ -274,7 +289,12 @@ def cmd_reproduce(args) -> int:
     return 1 if index["failed"] else 0
 
 
-# -- entry point ----------------------------------------------------------------------
+def _check_workers(args) -> None:
+    if args.workers is not None and args.workers < 1:
+        raise InputError("--workers", f"must be >= 1, got {args.workers}")
+
+
+# -- the parser -----------------------------------------------------------------------
 
 
 class _Parser(argparse.ArgumentParser):
@@ -284,65 +304,68 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"error: {self.prog}: {message} (see --help)\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    ap = _Parser(
-        prog="slipdamp",
-        description="Friction-induced modal dissipation in debonded layered beams.",
+def _add_workers(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--workers", type=int, default=None, help="local worker processes (default: cores)"
     )
-    ap.add_argument("--version", action="version", version=f"slipdamp {__version__}")
-    sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler, e.g. tcp://host:8786")
+    p.add_argument("--quiet", action="store_true", help="no live overview")
 
+
+def _parse_init(sub) -> None:
     p = sub.add_parser("init", help="print the TOML of a named case")
     p.add_argument("--case", dest="case_name", required=True, choices=list(CASES))
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
     p.set_defaults(func=cmd_init)
 
+
+def _parse_validate(sub) -> None:
     p = sub.add_parser("validate", help="check a configuration and report the model size")
     _add_config(p)
     p.set_defaults(func=cmd_validate)
 
+
+def _parse_modes(sub) -> None:
     p = sub.add_parser("modes", help="modal analysis: DIR/modes.json and mode-shape figures")
     _add_config(p)
     p.add_argument("--out", required=True, metavar="DIR")
     p.add_argument("--no-figure", action="store_true", help="skip the mode-shape figures")
     p.set_defaults(func=cmd_modes)
 
+
+def _parse_show(sub) -> None:
     p = sub.add_parser("show", help="draw the model schematic (PNG, SVG or PDF)")
     _add_config(p)
     p.add_argument("--out", required=True, metavar="FILE")
     p.set_defaults(func=cmd_show)
 
+
+def _parse_export_inp(sub) -> None:
     p = sub.add_parser(
         "export-inp",
-        help="write a CalculiX input deck (default: the *FREQUENCY deck, debonded surfaces free)",
+        help="write a CalculiX input deck (default: the *FREQUENCY step, debonded surfaces free)",
     )
     _add_config(p)
     p.add_argument("--out", required=True, metavar="FILE.inp")
-    p.add_argument(
-        "--step",
-        choices=("frequency", "transient"),
-        help="the full model (interface, load, sweep) with this step (docs/interop.md)",
-    )
+    p.add_argument("--step", choices=INP_STEPS, help="frequency (default) or transient")
     p.add_argument(
         "--interface",
-        choices=("open", "bonded", "contact"),
+        choices=INP_INTERFACES,
         help="debonded surfaces free, tied, or in frictional contact "
         "(default: contact with --step transient, else open)",
     )
     p.add_argument(
-        "--duration-s",
-        type=float,
-        metavar="T",
+        "--duration-s", type=float, metavar="T",
         help="transient step length (default excitation.duration_s)",
     )
     p.add_argument(
-        "--dt-s",
-        type=float,
-        metavar="DT",
+        "--dt-s", type=float, metavar="DT",
         help="largest time increment (default 1 / (20 excitation.f_end_hz))",
     )
     p.set_defaults(func=cmd_export_inp)
 
+
+def _parse_run(sub) -> None:
     p = sub.add_parser("run", help="transient run: DIR/results.h5 and DIR/summary.json")
     _add_config(p)
     p.add_argument("--out", required=True, metavar="DIR")
@@ -351,62 +374,86 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_run)
 
+
+def _parse_analyze(sub) -> None:
     p = sub.add_parser("analyze", help="dissipation analysis of a run: analysis.json, figures")
     p.add_argument("dir", metavar="DIR", help="run directory (holds results.h5)")
     p.add_argument("--pristine", metavar="DIR", help="pristine run of the same sweep, for NSE")
     p.add_argument("--estimator", choices=("H1", "H2"), default="H1")
     p.add_argument("--window", default="hann", help="FRF window (scipy name, or exponential:R)")
     p.add_argument(
-        "--pair",
-        type=int,
-        default=None,
+        "--pair", type=int, default=None,
         help="pair of the loop figures (default: most dissipative)",
     )
     p.add_argument("--no-figures", action="store_true")
     p.set_defaults(func=cmd_analyze)
 
+
+def _parse_export(sub) -> None:
     p = sub.add_parser(
         "export",
-        help="export a run: uff (UFF 58 FRF and time series), vtk (ParaView time series, modes)",
+        help="export a run: uff (UFF 58 time series, and the FRF of an analysed run), "
+        "vtk (ParaView time series, modes)",
     )
     p.add_argument("format", choices=("uff", "vtk"))
-    p.add_argument("dir", metavar="DIR", help="run directory (results.h5 and analysis.h5)")
+    p.add_argument("dir", metavar="DIR", help="run directory (holds results.h5)")
     p.add_argument(
-        "--out",
-        default=None,
-        metavar="PATH",
+        "--out", default=None, metavar="PATH",
         help="uff: file, default DIR/export/<DIR>.uff; vtk: directory, default DIR/export/vtk",
     )
     p.set_defaults(func=cmd_export)
 
+
+def _parse_study(sub) -> None:
     p = sub.add_parser("study", help="parametric study: run, compare, overlay the cases")
     p.add_argument("file", nargs="?", metavar="STUDY.toml", help="study file")
-    p.add_argument("--builtin", choices=("cof", "pattern", "position", "size", "elastic-slip"))
+    p.add_argument("--builtin", choices=BUILTIN_STUDIES)
     p.add_argument("--quick", action="store_true", help="coarse mesh, short sweep (built-ins)")
     p.add_argument("--out", required=True, metavar="DIR")
-    p.add_argument(
-        "--workers", type=int, default=None, help="local worker processes (default: cores)"
-    )
-    p.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler, e.g. tcp://host:8786")
-    p.add_argument("--quiet", action="store_true", help="no live overview")
+    _add_workers(p)
     p.set_defaults(func=cmd_study)
 
+
+def _parse_reproduce(sub) -> None:
     p = sub.add_parser("reproduce", help="the main job: reproduce the paper's results")
     p.add_argument("--out", default="results", metavar="DIR")
     p.add_argument("--quick", action="store_true", help="coarse meshes, 0.1-s sweeps (minutes)")
     p.add_argument(
-        "--solver",
-        default="reduced",
-        choices=("reduced", "explicit"),
+        "--solver", default="reduced", choices=SOLVER_KINDS,
         help="reduced (default, docs/reduced.md) or explicit (reference runs)",
     )
-    p.add_argument(
-        "--workers", type=int, default=None, help="local worker processes (default: cores)"
-    )
-    p.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler, e.g. tcp://host:8786")
-    p.add_argument("--quiet", action="store_true", help="no live overview")
+    _add_workers(p)
     p.set_defaults(func=cmd_reproduce)
+
+
+#: the subcommands, in the order of ``slipdamp --help``
+SUBCOMMANDS = (
+    _parse_init,
+    _parse_validate,
+    _parse_modes,
+    _parse_show,
+    _parse_export_inp,
+    _parse_run,
+    _parse_analyze,
+    _parse_export,
+    _parse_study,
+    _parse_reproduce,
+)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = _Parser(
+        prog="slipdamp",
+        description="Friction-induced modal dissipation in debonded layered beams.",
+    )
+    ap.add_argument("--version", action="version", version=f"slipdamp {__version__}")
+    sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for add in SUBCOMMANDS:
+        add(sub)
     return ap
+
+
+# -- entry point ----------------------------------------------------------------------
 
 
 def _exit_now(status: int) -> None:

@@ -32,14 +32,6 @@ def afdp(fde: np.ndarray | float, duration_s: float) -> float:
     return float(e.reshape(-1)[-1] / duration_s)
 
 
-def fde_power(fde: np.ndarray, fs: float) -> np.ndarray:
-    """Instantaneous frictional dissipated power dE_f/dt (W), central differences."""
-    e = np.asarray(fde, float)
-    if e.ndim != 1 or e.size < 2:
-        raise InputError("fde", "need a 1-D history of at least two samples")
-    return np.gradient(e, 1.0 / fs)
-
-
 def hysteresis_area(slip: np.ndarray, force: np.ndarray) -> float:
     """Signed loop area sum_k (F_k + F_k+1)/2 (g_k+1 - g_k), J (trapezoidal integral of F dg).
 

@@ -1,4 +1,4 @@
-"""The contact law of one explicit step, compiled, vectorised over all pairs.
+"""The contact law of a node-to-node pair, compiled, and its energy book-keeping.
 
 For pair p with lower node a, upper node b, unit normal n and tangent basis
 (t1, t2), relative displacement d = u_b - u_a:
@@ -13,23 +13,110 @@ For pair p with lower node a, upper node b, unit normal n and tangent basis
   g_e = tau / eps_T, slip increment dg_s = g_e* - g_e along tau, frictional
   work dW = A tau . dg_s >= 0 (the elastic slip is excluded, as ABAQUS's ALLFD);
 * mu = mu_D + (mu_S - mu_D) exp(-d_C |v_T|) (Eq. 16), v_T the relative
-  tangential velocity of the twins at the previous half step;
-* eps_T = min(mu p_N / gamma_crit, eps_T_max) (see parameters.py);
+  tangential velocity of the twins at the previous increment;
+* eps_T = min(mu p_N / gamma_crit, eps_T_max) (contact/parameters.py);
 * opening resets the elastic slip to zero.
 
 Forces (N) act on the upper node as  A (p_N n - tau_1 t1 - tau_2 t2) and
 opposite on the lower node.  The traction tau is the friction stress that
 the lower body exerts against the relative motion of the upper one.
+
+Named data (numba-compatible NamedTuples of arrays and scalars):
+
+* :class:`FrictionLaw`: gamma_crit, mu_S, mu_D, d_C;
+* :class:`Interface`: the pairs (nodes, areas, frames, penalties, law);
+* :class:`PairValues`: the law's values at one increment, for every pair;
+* :class:`PairHistory`: what each pair carries from one increment to the next;
+* the contact work accumulator, an array with the slots :data:`FDE`,
+  :data:`NORMAL_WORK`, :data:`STICK_LOSS` and :data:`CAPPED`.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numba
 import numpy as np
 
-OPEN, STICK, SLIP = 0, 1, 2
+from .states import OPEN, SLIP, STICK
+
+#: slots of the contact work accumulator (J, but CAPPED counts pair-steps)
+FDE, NORMAL_WORK, STICK_LOSS, CAPPED = range(4)
+#: its length
+N_WORK = 4
+
+
+class FrictionLaw(NamedTuple):
+    """The friction law of Eqs 12-16 (SI units)."""
+
+    #: elastic slip gamma_crit (m)
+    gamma: float
+    #: static coefficient mu_S
+    mu_static: float
+    #: dynamic coefficient mu_D
+    mu_dynamic: float
+    #: velocity decay d_C of Eq. 16 (s/m)
+    decay: float
+
+
+class Interface(NamedTuple):
+    """The contact pairs as the compiled kernels see them (SI units, (n,) arrays)."""
+
+    lower: np.ndarray  #: node below the interface (int64)
+    upper: np.ndarray  #: node above the interface (int64)
+    area: np.ndarray  #: tributary area A (m^2)
+    normal: np.ndarray  #: (n, 3) unit normal n, from lower to upper
+    t1: np.ndarray  #: (n, 3) first tangent
+    t2: np.ndarray  #: (n, 3) second tangent
+    eps_n: np.ndarray  #: normal penalty eps_N (Pa/m)
+    eps_t_max: np.ndarray  #: cap of the stick stiffness eps_T,max (Pa/m)
+    law: FrictionLaw
+
+
+class PairValues(NamedTuple):
+    """The law's values at one increment for every pair ((n,) arrays)."""
+
+    g_n: np.ndarray  #: normal gap (m)
+    g_t1: np.ndarray  #: tangential relative displacement along t1 (m)
+    g_t2: np.ndarray  #: along t2 (m)
+    p_n: np.ndarray  #: pressure (Pa)
+    tau1: np.ndarray  #: friction traction along t1 (Pa)
+    tau2: np.ndarray  #: along t2 (Pa)
+    g_e1: np.ndarray  #: elastic slip along t1 (m)
+    g_e2: np.ndarray  #: along t2 (m)
+    work: np.ndarray  #: frictional work of the increment per unit area (J/m^2)
+    capped: np.ndarray  #: 1 where the stick stiffness hit its cap (int64)
+    state: np.ndarray  #: OPEN, STICK or SLIP (int8)
+
+
+class PairHistory(NamedTuple):
+    """What every pair carries from one increment to the next ((n,) arrays)."""
+
+    g_n: np.ndarray  #: normal gap (m)
+    g_t1: np.ndarray  #: tangential relative displacement along t1 (m)
+    g_t2: np.ndarray  #: along t2 (m)
+    f_n: np.ndarray  #: normal force A p_N (N)
+    f_t1: np.ndarray  #: friction force A tau_1 (N)
+    f_t2: np.ndarray  #: A tau_2 (N)
+    e_elastic: np.ndarray  #: energy in the elastic slip A tau . g_e / 2 (J)
+    g_e1: np.ndarray  #: elastic slip along t1 (m)
+    g_e2: np.ndarray  #: along t2 (m)
+
+
+@numba.njit(cache=True)
+def pair_values(n):
+    """Zeroed :class:`PairValues` of ``n`` pairs."""
+    return PairValues(
+        np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n),
+        np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n, dtype=np.int64),
+        np.zeros(n, dtype=np.int8),
+    )
+
+
+def pair_history(n: int) -> PairHistory:
+    """Zeroed :class:`PairHistory` of ``n`` pairs."""
+    return PairHistory(*(np.zeros(n) for _ in PairHistory._fields))
 
 
 @numba.njit(cache=True, inline="always")
@@ -38,21 +125,21 @@ def pair_law(gn, gt1, gt2, ge1, ge2, gtp1, gtp2, speed, eps_n, eps_t_max, law):
 
     Inputs: normal gap ``gn`` and tangential relative displacement (gt1, gt2)
     (m) now; elastic slip (ge1, ge2) and (gtp1, gtp2) of the previous
-    increment (m); relative tangential speed (m/s); eps_N, eps_T_max (Pa/m).
-    Returns (p_N, tau_1, tau_2, g_e1, g_e2, state, capped, w) with w the
-    frictional work per unit area of the increment (J/m^2, > 0 only in slip).
+    increment (m); relative tangential speed (m/s); eps_N, eps_T_max (Pa/m);
+    the :class:`FrictionLaw`.  Returns (p_N, tau_1, tau_2, g_e1, g_e2, state,
+    capped, w) with w the frictional work per unit area of the increment
+    (J/m^2, > 0 only in slip).
     """
-    gamma, mu_s, mu_d, decay = law[0], law[1], law[2], law[3]
     if gn >= 0.0:
         return 0.0, 0.0, 0.0, 0.0, 0.0, OPEN, 0, 0.0
     e1 = ge1 + gt1 - gtp1
     e2 = ge2 + gt2 - gtp2
     pn = -eps_n * gn
-    mu = mu_d + (mu_s - mu_d) * math.exp(-decay * speed)
+    mu = law.mu_dynamic + (law.mu_static - law.mu_dynamic) * math.exp(-law.decay * speed)
     limit = mu * pn
     if limit <= 0.0:  # frictionless contact: free sliding, nothing stored
         return pn, 0.0, 0.0, 0.0, 0.0, SLIP, 0, 0.0
-    kt = limit / gamma
+    kt = limit / law.gamma
     capped = 0
     if kt > eps_t_max:
         kt = eps_t_max
@@ -84,7 +171,6 @@ def pair_tangent(gn, gt1, gt2, ge1, ge2, gtp1, gtp2, speed, eps_n, eps_t_max, la
 
     mu(|v_T|) is taken at the previous increment's speed (not differentiated).
     """
-    gamma, mu_s, mu_d, decay = law[0], law[1], law[2], law[3]
     for i in range(3):
         for j in range(3):
             out[i, j] = 0.0
@@ -94,12 +180,12 @@ def pair_tangent(gn, gt1, gt2, ge1, ge2, gtp1, gtp2, speed, eps_n, eps_t_max, la
     e1 = ge1 + gt1 - gtp1
     e2 = ge2 + gt2 - gtp2
     pn = -eps_n * gn
-    mu = mu_d + (mu_s - mu_d) * math.exp(-decay * speed)
+    mu = law.mu_dynamic + (law.mu_static - law.mu_dynamic) * math.exp(-law.decay * speed)
     limit = mu * pn
     if limit <= 0.0:
         return
-    kt = limit / gamma
-    dkt = -mu * eps_n / gamma
+    kt = limit / law.gamma
+    dkt = -mu * eps_n / law.gamma
     if kt > eps_t_max:
         kt = eps_t_max
         dkt = 0.0
@@ -122,40 +208,38 @@ def pair_tangent(gn, gt1, gt2, ge1, ge2, gtp1, gtp2, speed, eps_n, eps_t_max, la
     out[2, 2] = c * (1.0 - n2 * n2)
 
 
-@numba.njit(cache=True)
-def contact_step(
-    u,
-    v,
-    lower,
-    upper,
-    area,
-    normal,
-    t1,
-    t2,
-    eps_n,
-    eps_t_max,
-    law,
-    g_e,
-    g_t_prev,
-    f,
-    g_n,
-    g_t,
-    tau,
-    p_n,
-    state,
-    dissipation,
-):
-    """Update every pair for the displacements ``u`` (and half-step velocities ``v``).
+@numba.njit(cache=True, inline="always")
+def evaluate_pair(p, gn, gt1, gt2, speed, iface, hist, now):
+    """Run :func:`pair_law` for pair ``p`` against its history; store the result in ``now``."""
+    pn, s1, s2, e1, e2, st, cap, w = pair_law(
+        gn, gt1, gt2, hist.g_e1[p], hist.g_e2[p], hist.g_t1[p], hist.g_t2[p], speed,
+        iface.eps_n[p], iface.eps_t_max[p], iface.law,
+    )
+    now.g_n[p] = gn
+    now.g_t1[p] = gt1
+    now.g_t2[p] = gt2
+    now.p_n[p] = pn
+    now.tau1[p] = s1
+    now.tau2[p] = s2
+    now.g_e1[p] = e1
+    now.g_e2[p] = e2
+    now.work[p] = w
+    now.capped[p] = cap
+    now.state[p] = st
 
-    In/out state: ``g_e`` (n, 2) elastic slip, ``g_t_prev`` (n, 2).  Outputs:
-    ``f`` contact force on the dofs (only pair dofs are written: they are
-    overwritten, not accumulated), ``g_t`` (n, 2) tangential relative
-    displacement, ``g_n`` (n,) normal gap, ``tau`` (n, 2) friction traction (Pa),
-    ``p_n`` pressure (Pa),
-    ``state`` OPEN/STICK/SLIP, ``dissipation`` (n,) frictional work of this
-    step (J).  Returns the number of pairs whose stick stiffness was capped.
+
+@numba.njit(cache=True)
+def contact_step(u, v, iface, hist, f, now):
+    """Evaluate every pair at the displacements ``u`` (and half-step velocities ``v``).
+
+    The law runs against the pairs' history ``hist`` (:class:`PairHistory`,
+    read only: :func:`book_work` commits); its values go to ``now``
+    (:class:`PairValues`) and the contact forces to ``f`` (only pair dofs are
+    written: they are overwritten, not accumulated).  Returns the number of
+    pairs whose stick stiffness was capped.
     """
-    n_pairs = lower.shape[0]
+    n_pairs = iface.lower.shape[0]
+    lower, upper, normal, t1, t2 = iface.lower, iface.upper, iface.normal, iface.t1, iface.t2
     for p in range(n_pairs):
         a = 3 * lower[p]
         b = 3 * upper[p]
@@ -179,35 +263,12 @@ def contact_step(
             gt2 += d * t2[p, c]
             vt1 += dv * t1[p, c]
             vt2 += dv * t2[p, c]
-        pn, s1, s2, e1, e2, st, cap, w = pair_law(
-            gn,
-            gt1,
-            gt2,
-            g_e[p, 0],
-            g_e[p, 1],
-            g_t_prev[p, 0],
-            g_t_prev[p, 1],
-            math.sqrt(vt1 * vt1 + vt2 * vt2),
-            eps_n[p],
-            eps_t_max[p],
-            law,
-        )
-        capped += cap
-        g_t_prev[p, 0] = gt1
-        g_t_prev[p, 1] = gt2
-        g_t[p, 0] = gt1
-        g_t[p, 1] = gt2
-        g_n[p] = gn
-        p_n[p] = pn
-        tau[p, 0] = s1
-        tau[p, 1] = s2
-        g_e[p, 0] = e1
-        g_e[p, 1] = e2
-        state[p] = st
-        dissipation[p] = area[p] * w
-        if st == OPEN:
+        evaluate_pair(p, gn, gt1, gt2, math.sqrt(vt1 * vt1 + vt2 * vt2), iface, hist, now)
+        capped += now.capped[p]
+        if now.state[p] == OPEN:
             continue
-        A = area[p]
+        A = iface.area[p]
+        pn, s1, s2 = now.p_n[p], now.tau1[p], now.tau2[p]
         for c in range(3):
             fc = A * (pn * normal[p, c] - s1 * t1[p, c] - s2 * t2[p, c])
             f[b + c] += fc
@@ -216,56 +277,81 @@ def contact_step(
 
 
 @numba.njit(cache=True, inline="always")
-def book_work(p, gn, gt1, gt2, pn, s1, s2, ge1, ge2, area, state, c_prev, acc, fde_pair):
-    """Book the work of pair ``p``'s contact forces over one increment (J).
+def book_work(p, now, area, hist, work, fde_pair):
+    """Book the work of pair ``p``'s contact forces over one increment and commit it (J).
 
-    Trapezoidal, like the integrators' own energy.  ``c_prev[p]`` holds the
-    last increment's g_N, g_T1, g_T2, A p_N, A tau_1, A tau_2 and elastic-slip
-    energy A tau . g_e / 2, and is updated.  Normal: the absorbed work goes to
-    ``acc[10]`` (its difference to the stored normal penalty energy is the
-    open/close discretisation error).  Tangential: the absorbed work not
-    stored in the elastic slip is the FDE in slip increments (``acc[2]``,
-    ``fde_pair[p]``) and the stick loss of the pressure-dependent stick
-    stiffness otherwise (``acc[11]``).
+    Trapezoidal, like the integrators' own energy, between the pair's
+    history ``hist`` and its values ``now`` (:class:`PairValues`), which then
+    become its history.  Normal: the absorbed work goes to
+    ``work[NORMAL_WORK]`` (its difference to the stored normal penalty energy
+    is the open/close discretisation error).  Tangential: the absorbed work
+    not stored in the elastic slip is the FDE in slip increments
+    (``work[FDE]``, ``fde_pair[p]``) and the stick loss of the
+    pressure-dependent stick stiffness otherwise (``work[STICK_LOSS]``).
+    Capped pair-steps are counted in ``work[CAPPED]``.
     """
-    fn = area * pn
-    f1 = area * s1
-    f2 = area * s2
+    gn, gt1, gt2 = now.g_n[p], now.g_t1[p], now.g_t2[p]
+    ge1, ge2 = now.g_e1[p], now.g_e2[p]
+    fn = area * now.p_n[p]
+    f1 = area * now.tau1[p]
+    f2 = area * now.tau2[p]
     e_el = 0.5 * (f1 * ge1 + f2 * ge2)
-    acc[10] -= 0.5 * (c_prev[p, 3] + fn) * (gn - c_prev[p, 0])
-    w_t = 0.5 * (c_prev[p, 4] + f1) * (gt1 - c_prev[p, 1]) + 0.5 * (c_prev[p, 5] + f2) * (
-        gt2 - c_prev[p, 2]
+    work[NORMAL_WORK] -= 0.5 * (hist.f_n[p] + fn) * (gn - hist.g_n[p])
+    w_t = 0.5 * (hist.f_t1[p] + f1) * (gt1 - hist.g_t1[p]) + 0.5 * (hist.f_t2[p] + f2) * (
+        gt2 - hist.g_t2[p]
     )
-    d_w = w_t - (e_el - c_prev[p, 6])
-    if state == SLIP:
-        acc[2] += d_w
+    d_w = w_t - (e_el - hist.e_elastic[p])
+    if now.state[p] == SLIP:
+        work[FDE] += d_w
         fde_pair[p] += d_w
     else:
-        acc[11] += d_w
-    c_prev[p, 0] = gn
-    c_prev[p, 1] = gt1
-    c_prev[p, 2] = gt2
-    c_prev[p, 3] = fn
-    c_prev[p, 4] = f1
-    c_prev[p, 5] = f2
-    c_prev[p, 6] = e_el
+        work[STICK_LOSS] += d_w
+    work[CAPPED] += now.capped[p]
+    hist.g_n[p] = gn
+    hist.g_t1[p] = gt1
+    hist.g_t2[p] = gt2
+    hist.f_n[p] = fn
+    hist.f_t1[p] = f1
+    hist.f_t2[p] = f2
+    hist.e_elastic[p] = e_el
+    hist.g_e1[p] = ge1
+    hist.g_e2[p] = ge2
 
 
 @numba.njit(cache=True)
-def penalty_energy(tau, p_n, g_e, area, eps_n):
-    """Energy stored in the penalty springs (J): sum A (p_N^2 / (2 eps_N) + tau . g_e / 2)."""
+def penalty_energy(now, iface):
+    """Energy in the penalty springs at ``now`` (J): sum A (p_N^2 / (2 eps_N) + tau . g_e / 2)."""
     e = 0.0
+    area, eps_n = iface.area, iface.eps_n
     for p in range(area.shape[0]):
-        if p_n[p] > 0.0:
+        if now.p_n[p] > 0.0:
             e += area[p] * (
-                0.5 * p_n[p] * p_n[p] / eps_n[p]
-                + 0.5 * (tau[p, 0] * g_e[p, 0] + tau[p, 1] * g_e[p, 1])
+                0.5 * now.p_n[p] * now.p_n[p] / eps_n[p]
+                + 0.5 * (now.tau1[p] * now.g_e1[p] + now.tau2[p] * now.g_e2[p])
             )
     return e
 
 
+@numba.njit(cache=True)
+def committed_penalty_energy(hist, iface):
+    """Energy in the penalty springs from the pairs' history (J), the same sum as
+    :func:`penalty_energy` from the committed forces: A p_N^2 / (2 eps_N) + e_elastic."""
+    e = 0.0
+    area, eps_n = iface.area, iface.eps_n
+    for p in range(area.shape[0]):
+        if hist.f_n[p] > 0.0:
+            pn = hist.f_n[p] / area[p]
+            e += 0.5 * hist.f_n[p] * pn / eps_n[p] + hist.e_elastic[p]
+    return e
+
+
 def tangent_basis(normal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Orthonormal tangents (t1, t2) of each normal; for n = +z they are +x and +y."""
+    """Orthonormal tangents (t1, t2) of each normal; for n = +z they are +x and +y.
+
+    >>> t1, t2 = tangent_basis(np.array([[0.0, 0.0, 1.0]]))
+    >>> t1.tolist(), t2.tolist()
+    ([[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+    """
     n = np.asarray(normal, dtype=float)
     ref = np.where(np.abs(n[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
     t1 = ref - (ref * n).sum(axis=1, keepdims=True) * n

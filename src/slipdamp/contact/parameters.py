@@ -36,6 +36,7 @@ import numpy as np
 
 from ..config.schema import DEFAULT_ELASTIC_SLIP_MM, Config
 from ..model import Model
+from .law import FrictionLaw, Interface, tangent_basis
 
 
 @dataclass(frozen=True)
@@ -51,9 +52,25 @@ class ContactParameters:
     clamping_pressure: float  # Pa
     characteristic_length: float  # m
 
-    def law(self) -> np.ndarray:
-        """Packed scalars for the kernel: gamma, mu_S, mu_D, d_C."""
-        return np.array([self.gamma_crit, self.mu_static, self.mu_dynamic, self.decay])
+    def law(self) -> FrictionLaw:
+        """The friction law as the kernels take it."""
+        return FrictionLaw(self.gamma_crit, self.mu_static, self.mu_dynamic, self.decay)
+
+    def interface(self, model: Model) -> Interface:
+        """The model's contact pairs with these parameters, as the kernels take them."""
+        pairs = model.pairs
+        t1, t2 = tangent_basis(pairs.normal)
+        return Interface(
+            lower=pairs.lower.astype(np.int64),
+            upper=pairs.upper.astype(np.int64),
+            area=pairs.area.copy(),
+            normal=pairs.normal.copy(),
+            t1=t1,
+            t2=t2,
+            eps_n=self.eps_n,
+            eps_t_max=self.eps_t_max,
+            law=self.law(),
+        )
 
 
 def adjacent_heights(model: Model) -> tuple[np.ndarray, np.ndarray]:

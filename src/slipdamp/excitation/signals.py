@@ -15,14 +15,15 @@ f_start_hz).  Impulse (hammer): a half sine F(t) = A sin(pi t / tau) for
 0 <= t <= tau, zero after, tau = ``excitation.pulse_duration_s``; its
 spectrum is flat within 3 dB up to about 0.6 / tau.
 
-The same formulas are compiled into the explicit solver's kernel
-(:func:`force` is a numba-compatible scalar function).
+The same formulas are compiled into the solvers' kernels: :func:`force` is
+a numba-compatible scalar function of an :class:`Excitation`, a NamedTuple
+the kernels take as it is.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numba
 import numpy as np
@@ -30,27 +31,24 @@ import numpy as np
 KIND_CODES = {"log_sweep": 0, "harmonic": 1, "impulse": 2}
 
 
-@dataclass(frozen=True)
-class Excitation:
-    """Plain parameters of a force history (SI)."""
+class Excitation(NamedTuple):
+    """Parameters of a force history (SI units).
 
-    kind: int  # KIND_CODES
-    amplitude: float  # N
-    f_start: float  # Hz (sweep start; harmonic frequency)
-    f_end: float  # Hz
-    duration: float  # s (sweep duration; run length)
-    pulse: float  # s (impulse half-sine length)
+    >>> round(Excitation(KIND_CODES["log_sweep"], 1.0, 5.0, 5000.0, 2.0, 0.0).rate, 6)
+    4.982892
+    """
+
+    kind: int  #: KIND_CODES
+    amplitude: float  #: N
+    f_start: float  #: Hz (sweep start; harmonic frequency)
+    f_end: float  #: Hz
+    duration: float  #: s (sweep duration; run length)
+    pulse: float  #: s (impulse half-sine length)
 
     @property
     def rate(self) -> float:
         """Sweep rate R in octaves per second (Eq. 22 / T)."""
         return sweep_rate_oct_per_s(self.f_start, self.f_end, self.duration)
-
-    def params(self) -> np.ndarray:
-        """Packed parameters for the compiled kernel."""
-        return np.array(
-            [self.kind, self.amplitude, self.f_start, self.f_end, self.duration, self.pulse]
-        )
 
 
 def sweep_rate_oct_per_s(f_start: float, f_end: float, duration: float) -> float:
@@ -63,9 +61,15 @@ def sweep_rate_oct_per_s(f_start: float, f_end: float, duration: float) -> float
 
 
 @numba.njit(cache=True)
-def force(t: float, p: np.ndarray) -> float:
-    """Force s(t) in N for packed parameters ``p`` = Excitation.params()."""
-    kind, A, fi, fo, T, tau = p[0], p[1], p[2], p[3], p[4], p[5]
+def force(t: float, exc: Excitation) -> float:
+    """Force s(t) in N of the :class:`Excitation` ``exc`` at time ``t`` (s).
+
+    >>> harmonic = Excitation(KIND_CODES["harmonic"], 2.0, 10.0, 10.0, 1.0, 0.0)
+    >>> round(force(0.025, harmonic), 12)
+    2.0
+    """
+    kind, A, fi, fo = exc.kind, exc.amplitude, exc.f_start, exc.f_end
+    T, tau = exc.duration, exc.pulse
     if kind == 0:
         R = math.log2(fo / fi) / T
         phase = fi * (2.0 ** (R * t) - 1.0) / (R * math.log(2.0))
@@ -92,9 +96,11 @@ def excitation_from_config(cfg) -> Excitation:
     e = cfg.excitation
     return Excitation(
         kind=KIND_CODES[e.kind],
-        amplitude=e.amplitude_n,
-        f_start=e.frequency_hz if (e.kind == "harmonic" and e.frequency_hz) else e.f_start_hz,
-        f_end=e.f_end_hz,
-        duration=e.duration_s,
-        pulse=e.pulse_duration_s,
+        amplitude=float(e.amplitude_n),
+        f_start=float(
+            e.frequency_hz if (e.kind == "harmonic" and e.frequency_hz) else e.f_start_hz
+        ),
+        f_end=float(e.f_end_hz),
+        duration=float(e.duration_s),
+        pulse=float(e.pulse_duration_s),
     )

@@ -12,9 +12,15 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
+from ..analysis.run_analysis import PEAK_LABELS, AnalysisResult, crossing_times
+from ..record.results import Record
 from .style import SMALL, WIDTH_IN, save_figure, style
 
 MODE_COLORS = {"B1": "C3", "B2": "C1", "B3": "C2", "T1": "C4"}
+#: half width of a zoomed inset of the time history (s): a few cycles at the crossing
+INSET_HALF_S = 0.01
+#: crossings closer than this (s) share one inset
+INSET_MERGE_S = 0.02
 
 
 def plot_time_history(t, x, inset_times, inset_labels, path, title="") -> list[Path]:
@@ -29,7 +35,7 @@ def plot_time_history(t, x, inset_times, inset_labels, path, title="") -> list[P
         ax.set_title(title or "Load-point response to the sweep")
         for i, (tc, lab) in enumerate(zip(inset_times[:4], inset_labels[:4], strict=False)):
             sub = fig.add_subplot(gs[1, i])
-            half = 0.01  # s each side: a few cycles at the crossing
+            half = INSET_HALF_S
             sel = (t >= tc - half) & (t <= tc + half)
             sub.plot(t[sel] * 1e3, 1e6 * x[sel], lw=0.8, color="C0")
             sub.set_title(f"{lab}: t = {tc:.3f} s", fontsize=SMALL + 0.5)
@@ -220,71 +226,77 @@ def plot_dissipation_map(position, dissipation, path) -> list[Path]:
         return save_figure(fig, path)
 
 
-def analysis_figures(rec, out: dict, arrays: dict, fig_dir: Path) -> list[Path]:
-    """The figure set of one analysed run (PNG + SVG each); returns the written files."""
-    fig_dir = Path(fig_dir)
-    written: list[Path] = []
-    modes = out["modes_stuck_hz"]
-    labels = [k for k in ("B1", "B2", "B3", "T1") if k in modes]
-    from ..analysis.job import crossing_times
+def _crossing_insets(rec: Record, freqs: dict[str, float]) -> tuple[list[float], list[str]]:
+    """Times and labels of the four insets of the time history: the mode crossings.
 
-    peaks = out["frf_peaks_hz"]
-    freqs = {k: peaks.get(k, modes[k]) for k in labels}
+    Modes crossed within INSET_MERGE_S of each other (B3 and T1) share one inset;
+    the last inset then shows the end of the record.  Without crossings (a
+    harmonic or impulse load) four evenly spaced times.
+    """
     times = crossing_times(rec, list(freqs.values()))
     names = list(freqs)[: len(times)]
-    # modes crossed within 20 ms of each other (B3 and T1) share one inset; the
-    # last inset then shows the end of the record
     merged_t: list[float] = []
     merged_n: list[str] = []
     for tc, nm in zip(times, names, strict=True):
-        if merged_t and tc - merged_t[-1] < 0.02:
+        if merged_t and tc - merged_t[-1] < INSET_MERGE_S:
             merged_n[-1] += f"/{nm}"
         else:
             merged_t.append(tc)
             merged_n.append(nm)
     times, names = merged_t, merged_n
     if 0 < len(times) < 4:
-        times.append(float(rec.time[-1]) - 0.012)
+        times.append(float(rec.time[-1]) - INSET_HALF_S - 0.002)
         names.append("end")
     if len(times) < 4:
         times = list(np.linspace(0.2, 0.8, 4) * rec.time[-1])
         names = [f"t{i + 1}" for i in range(4)]
+    return times, names
+
+
+def analysis_figures(rec: Record, result: AnalysisResult, fig_dir: Path) -> list[Path]:
+    """The figure set of one analysed run (PNG + SVG each); returns the written files."""
+    fig_dir = Path(fig_dir)
+    a = result.summary
+    written: list[Path] = []
+    modes = a.modes_stuck_hz
+    labels = [k for k in PEAK_LABELS if k in modes]
+    freqs = {k: a.frf_peaks_hz.get(k, modes[k]) for k in labels}
+    times, names = _crossing_insets(rec, freqs)
     written += plot_time_history(rec.time, rec.displacement, times, names, fig_dir / "displacement")
-    fs_a = out["frf"]["sample_rate_hz"]
     written += plot_frf(
-        arrays["frf_frequency"],
-        arrays["frf"],
-        out["frf_peaks_hz"],
+        result.frf_frequency,
+        result.frf,
+        a.frf_peaks_hz,
         modes,
         fig_dir / "frf",
-        f_lim=(rec.cfg.excitation.f_start_hz, min(rec.cfg.excitation.f_end_hz, 0.45 * fs_a)),
-        label=out["frf"]["estimator"],
+        f_lim=a.frf.band_hz,
+        label=a.frf.estimator,
     )
     written += plot_fde(
-        rec.time, rec.friction, out["slip_onset_s"], fig_dir / "fde", stick_loss=rec.stick_loss
+        rec.time, rec.friction, a.slip_onset_s, fig_dir / "fde", stick_loss=rec.stick_loss
     )
     written += plot_eta(
-        {"region": np.asarray(out["eta_n"])},
-        {"run": out["nse"]} if "nse" in out else None,
+        {"region": np.asarray(a.eta_n)},
+        {"run": a.nse} if a.nse is not None else None,
         fig_dir / "eta_nse",
     )
-    if "harm_pair" in arrays:
-        p = arrays["pair"]
+    if a.harmonics is not None:
+        p = a.harmonics.pair.index
         g = rec.slip[:, p, 0]
         amp = np.abs(np.fft.rfft(g * np.hanning(g.size))) * 2 / np.hanning(g.size).sum()
         written += plot_slip_spectrum(
-            np.fft.rfftfreq(g.size, 1 / rec.fs),
+            np.fft.rfftfreq(g.size, 1 / rec.sample_rate),
             amp,
-            out["f1_hz"],
-            len(out["harmonic_bands_hz"]),
+            a.f1_hz,
+            len(a.harmonics.harmonic_bands_hz),
             fig_dir / "slip_spectrum",
             title=f"Slip spectrum (x), pair {p}",
         )
-        hp, hr = arrays["harm_pair"], arrays["harm_region"]
+        hp, hr = result.harmonics_pair, result.harmonics_region
         written += plot_hysteresis(
             (hp.slip_n[:, :, 0], hp.force_n[:, :, 0]),
             (hr.slip_n, hr.force_n),
-            out["harmonic_bands_hz"],
+            a.harmonics.harmonic_bands_hz,
             hp.areas_per_channel[:, 0],
             hr.areas,
             fig_dir / "hysteresis",

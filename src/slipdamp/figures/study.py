@@ -1,24 +1,26 @@
 """Overlay figures of a study (paper Figs 8b, 11, 12, 14-17, 19-22, 24-27).
 
-Inputs are the case directories' files (results.h5, analysis.h5,
-analysis.json) through :class:`~slipdamp.studies.compare.CaseResult`.
+Inputs are a study's :class:`~slipdamp.studies.compare.Comparison` and its
+cases' :class:`~slipdamp.studies.compare.CaseResult` (their results.h5 and
+analysis.h5 are read through record/).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import h5py
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..record import h5
+from ..analysis.harmonics import harmonic_dissipation
+from ..record import analysis_file, results
+from ..studies.compare import CaseResult, Comparison, MetricRow
 from .analysis import MODE_COLORS, plot_eta
 from .style import SMALL, WIDTH_IN, save_figure, style
 
 
-def _read(r, names):
-    return h5.read(r.dir / "results.h5", names)
+def _read(r: CaseResult, names: list[str]) -> dict[str, np.ndarray]:
+    return results.read(r.dir / "results.h5", names)
 
 
 def plot_overlay_time(results: dict, path, title: str) -> list[Path]:
@@ -43,16 +45,16 @@ def plot_overlay_frf(results: dict, path, title: str, f_lim=None) -> list[Path]:
         fig = Figure(figsize=(WIDTH_IN, 4.4), layout="constrained")
         ax = fig.add_subplot()
         for k, (lab, r) in enumerate(results.items()):
-            with h5py.File(r.dir / "analysis.h5", "r") as f:
-                fr, H = f["frf/frequency"][()], f["frf/H"][()]
+            a = analysis_file.read(r.dir / "analysis.h5", ["frf/frequency", "frf/H"])
+            fr, H = a["frf/frequency"], a["frf/H"]
             sel = np.isfinite(H) & (fr > 0)
             if f_lim is not None:
                 sel &= (fr >= f_lim[0]) & (fr <= f_lim[1])
             ax.semilogy(fr[sel], np.abs(H[sel]), lw=0.8, color=f"C{k}", label=lab)
-            for _m, fp in r.analysis["frf_peaks_hz"].items():
+            for _m, fp in r.analysis.frf_peaks_hz.items():
                 hp = np.interp(fp, fr, np.abs(np.nan_to_num(H)))
                 ax.plot([fp], [hp], "v", color=f"C{k}", ms=5)
-        ref = next(iter(results.values())).analysis["modes_stuck_hz"]
+        ref = next(iter(results.values())).analysis.modes_stuck_hz
         for m, fm in ref.items():
             ax.axvline(fm, color=MODE_COLORS.get(m, "0.5"), lw=0.5, ls=":")
             ax.annotate(
@@ -96,10 +98,10 @@ def plot_overlay_fde(results: dict, path, title: str) -> list[Path]:
         return save_figure(fig, path)
 
 
-def plot_study_eta(metrics: list[dict], path) -> list[Path]:
+def plot_study_eta(comparison: Comparison, path) -> list[Path]:
     """eta_n bars per case and NSE (Figs 12, 17, 22, 27)."""
-    eta = {m["case"]: np.asarray(m["eta_n"]) for m in metrics if m["case"] != "pristine"}
-    nse = {m["case"]: m["nse"] for m in metrics if m["nse"] is not None}
+    eta = {m.case: np.asarray(m.eta_n) for m in comparison.damaged()}
+    nse = {m.case: m.nse for m in comparison.metrics if m.nse is not None}
     return plot_eta(eta, nse or None, path)
 
 
@@ -118,24 +120,20 @@ def plot_afdp_vs(x, afdp, xlabel: str, path, title: str) -> list[Path]:
 
 def plot_loops_by_case(results: dict, labels: list[str], path, title: str) -> list[Path]:
     """Region hysteresis loops F_n vs g_n, n = 1..6, one row per chosen case (Fig. 11)."""
-    from ..analysis import harmonic_dissipation
-
     rows = [lab for lab in labels if lab in results]
-    n_max = 6
+    n_max = next(iter(results.values())).analysis.options.n_harmonics
     with style():
         fig = Figure(figsize=(WIDTH_IN, 0.8 + 1.7 * len(rows)), layout="constrained")
         axes = fig.subplots(len(rows), n_max, squeeze=False)
         for i, lab in enumerate(rows):
             r = results[lab]
-            d = _read(r, ["contact/slip", "contact/friction_force"])
-            with h5py.File(r.dir / "results.h5", "r") as f:
-                area = f["pairs/area"][()]
-            w = area / area.sum()
+            d = _read(r, ["contact/slip", "contact/friction_force", "pairs/area"])
+            w = d["pairs/area"] / d["pairs/area"].sum()
             hd = harmonic_dissipation(
                 d["contact/slip"][:, :, 0] @ w,
                 d["contact/friction_force"][:, :, 0].sum(axis=1),
                 r.summary["sample_rate_hz"],
-                r.analysis["f1_hz"],
+                r.analysis.f1_hz,
                 n_max,
             )
             for n in range(n_max):
@@ -151,25 +149,25 @@ def plot_loops_by_case(results: dict, labels: list[str], path, title: str) -> li
         return save_figure(fig, path)
 
 
-def study_figures(comparison: dict, results: dict, fig_dir: Path) -> list[Path]:
+def study_figures(
+    comparison: Comparison, cases: dict[str, CaseResult], fig_dir: Path
+) -> list[Path]:
     """All overlays of one study."""
     fig_dir = Path(fig_dir)
-    t = comparison["title"]
-    name = comparison["name"]
+    t, name = comparison.title, comparison.name
     out: list[Path] = []
-    out += plot_overlay_time(results, fig_dir / f"{name}_displacement", t)
-    r0 = next(iter(results.values()))
-    f_end = r0.analysis["frf"]["sample_rate_hz"] * 0.45
-    out += plot_overlay_frf(results, fig_dir / f"{name}_frf", t, f_lim=(5.0, f_end))
-    out += plot_overlay_fde(results, fig_dir / f"{name}_fde", t)
-    out += plot_study_eta(comparison["metrics"], fig_dir / f"{name}_eta_nse")
-    param = comparison.get("parameter")
-    damaged = [m for m in comparison["metrics"] if m["case"] != "pristine"]
-    if param and len(damaged) > 1:
-        x = [float(m["case"].split("=", 1)[1]) for m in damaged]
+    out += plot_overlay_time(cases, fig_dir / f"{name}_displacement", t)
+    band = next(iter(cases.values())).analysis.frf.band_hz
+    out += plot_overlay_frf(cases, fig_dir / f"{name}_frf", t, f_lim=band)
+    out += plot_overlay_fde(cases, fig_dir / f"{name}_fde", t)
+    out += plot_study_eta(comparison, fig_dir / f"{name}_eta_nse")
+    damaged: list[MetricRow] = comparison.damaged()
+    if comparison.parameter and len(damaged) > 1:
+        x = [float(m.case.split("=", 1)[1]) for m in damaged]
         out += plot_afdp_vs(
-            x, [m["afdp_w"] for m in damaged], param, fig_dir / f"{name}_afdp", f"{t}: AFDP"
+            x, [m.afdp_w for m in damaged], comparison.parameter, fig_dir / f"{name}_afdp",
+            f"{t}: AFDP",
         )
-        pick = [damaged[0]["case"], damaged[len(damaged) // 2]["case"], damaged[-1]["case"]]
-        out += plot_loops_by_case(results, list(dict.fromkeys(pick)), fig_dir / f"{name}_loops", t)
+        pick = [damaged[0].case, damaged[len(damaged) // 2].case, damaged[-1].case]
+        out += plot_loops_by_case(cases, list(dict.fromkeys(pick)), fig_dir / f"{name}_loops", t)
     return out

@@ -1,8 +1,8 @@
-"""Interoperability with external solvers: CalculiX/ABAQUS input decks and ccx runs."""
+"""Interoperability with the tools of the field: CalculiX/ABAQUS input decks (inp.py) and
+ccx runs (ccx.py), UFF 58 files (uff.py), ParaView VTU series (vtk.py)."""
 
 from .ccx import read_frequencies, read_mode_shapes, read_node_print, run_ccx
 from .inp import inp_text, write_inp
-from .inp_transient import transient_inp_text, write_transient_inp
 
 __all__ = [
     "inp_text",
@@ -10,7 +10,5 @@ __all__ = [
     "read_mode_shapes",
     "read_node_print",
     "run_ccx",
-    "transient_inp_text",
     "write_inp",
-    "write_transient_inp",
 ]

@@ -3,13 +3,14 @@
 DIR/export/<name>.uff holds, in this order:
 
 * dataset 151 (header) and 164 (units: SI, metre-newton-kelvin, factors 1);
-* dataset 58, function type 4 (FRF): the H1 estimate of the analysis stage,
-  complex, abscissa frequency (Hz, specific data type 18), ordinate
-  displacement (type 8, length exponent 1) over force (type 13, force
-  exponent 1), i.e. m/N;
+* when the run has been analysed (DIR/analysis.h5), dataset 58, function
+  type 4 (FRF): the H1 estimate of the analysis stage, complex, abscissa
+  frequency (Hz, specific data type 18), ordinate displacement (type 8,
+  length exponent 1) over force (type 13, force exponent 1), i.e. m/N;
 * dataset 58, function type 1 (time response): the excitation force (type 13,
   N) and the load-point displacement (type 8, m) and velocity (type 11, m/s)
-  against time (type 17, s), at the record's sample rate.
+  against time (type 17, s), at the record's sample rate.  Every run has
+  these: a run without an analysis exports them alone, and says so.
 
 Node numbers are 1-based mesh node numbers (the load node, the same one for
 response and reference: a point FRF). Direction codes follow UFF: 1/2/3 =
@@ -20,13 +21,15 @@ its sign.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
-import h5py
 import numpy as np
 
-from ..errors import InputError
 from ..io import atomic_path
+from ..model import build_model
+from ..record import analysis_file, results
+from ..record.results import Record
 
 FRF, TIME = 4, 1
 DISPLACEMENT, VELOCITY, FORCE, TIME_TYPE, FREQUENCY = 8, 11, 13, 17, 18
@@ -39,30 +42,93 @@ def direction_code(vector) -> int:
     return int(np.sign(v[i]) * (i + 1))
 
 
-def uff_datasets(run_dir: Path) -> list[dict]:
-    """The pyuff dataset dicts of a run directory (needs results.h5 and analysis.h5)."""
+@dataclass(frozen=True)
+class UffExport:
+    """What :func:`export_uff` wrote."""
+
+    path: Path
+    written: tuple[str, ...]  #: the datasets in the file, in order
+    left_out: tuple[str, ...]  #: what the run has not got, with the reason
+
+
+def _time_series(rec: Record, node: int, ref_dir: int, run_name: str) -> list[dict]:
+    """Datasets 58 of the excitation force and the load point's displacement and velocity."""
     import pyuff
 
-    from ..analysis.job import load_run
-    from ..model import build_model
+    common = dict(rsp_node=node, ref_node=node, rsp_ent_name="slipdamp", ref_ent_name="slipdamp")
+    series = (
+        ("excitation force", rec.force, FORCE, "N", dict(ordinate_force_unit_exp=1)),
+        ("load-point displacement", rec.displacement, DISPLACEMENT, "m",
+         dict(ordinate_len_unit_exp=1)),
+        ("load-point velocity", rec.velocity, VELOCITY, "m/s",
+         dict(ordinate_len_unit_exp=1)),
+    )
+    return [
+        pyuff.prepare_58(
+            func_type=TIME,
+            id1=label,
+            id2=run_name,
+            rsp_dir=3 if kind != FORCE else ref_dir,
+            ref_dir=ref_dir,
+            data=np.asarray(data, float),
+            x=rec.time,
+            abscissa_spec_data_type=TIME_TYPE,
+            abscissa_axis_units_lab="s",
+            ordinate_spec_data_type=kind,
+            ordinate_axis_units_lab=unit,
+            orddenom_spec_data_type=0,
+            z_axis_spec_data_type=0,
+            **exps,
+            **common,
+        )
+        for label, data, kind, unit, exps in series
+    ]
+
+
+def _frf(freq: np.ndarray, H: np.ndarray, node: int, ref_dir: int, run_name: str) -> dict:
+    """Dataset 58 of the point FRF H1 (m/N)."""
+    import pyuff
+
+    ok = np.isfinite(H)
+    return pyuff.prepare_58(
+        func_type=FRF,
+        id1="point FRF H1 (displacement / force)",
+        id2=run_name,
+        rsp_dir=3,
+        ref_dir=ref_dir,
+        data=H[ok].astype(complex),
+        x=freq[ok],
+        abscissa_spec_data_type=FREQUENCY,
+        abscissa_axis_units_lab="Hz",
+        ordinate_spec_data_type=DISPLACEMENT,
+        ordinate_len_unit_exp=1,
+        ordinate_axis_units_lab="m",
+        orddenom_spec_data_type=FORCE,
+        orddenom_force_unit_exp=1,
+        orddenom_axis_units_lab="N",
+        rsp_node=node,
+        ref_node=node,
+        rsp_ent_name="slipdamp",
+        ref_ent_name="slipdamp",
+    )
+
+
+def uff_datasets(run_dir: Path) -> tuple[list[dict], tuple[str, ...], tuple[str, ...]]:
+    """The pyuff dataset dicts of a run directory, their names and what is left out.
+
+    The time series come from results.h5, which every run has; the FRF from
+    analysis.h5, which only an analysed run has.
+    """
+    import pyuff
 
     run_dir = Path(run_dir)
-    if not (run_dir / "analysis.h5").is_file():
-        raise InputError(str(run_dir), "no analysis.h5: run `slipdamp analyze` first")
-    rec = load_run(run_dir)
+    rec = results.load(run_dir, min_samples=2)
     model = build_model(rec.cfg)
     node = int(model.load_node) + 1
     ref_dir = direction_code(model.load_direction)
-    with h5py.File(run_dir / "analysis.h5", "r") as f:
-        freq = f["frf/frequency"][()]
-        H = f["frf/H"][()]
-    ok = np.isfinite(H)
-    freq, H = freq[ok], H[ok]
-    name = rec.cfg.name if hasattr(rec.cfg, "name") else run_dir.name
-    common = dict(rsp_node=node, ref_node=node, rsp_ent_name="slipdamp", ref_ent_name="slipdamp")
     sets = [
         pyuff.prepare_151(
-            model_name=str(name)[:80],
+            model_name=run_dir.name[:80],
             description="slipdamp run export",
             program="slipdamp",
             db_app="slipdamp",
@@ -76,66 +142,29 @@ def uff_datasets(run_dir: Path) -> list[dict]:
             temp=1.0,
             temp_offset=273.15,
         ),
-        pyuff.prepare_58(
-            func_type=FRF,
-            id1="point FRF H1 (displacement / force)",
-            id2=str(run_dir.name),
-            rsp_dir=3,
-            ref_dir=ref_dir,
-            data=H.astype(complex),
-            x=freq,
-            abscissa_spec_data_type=FREQUENCY,
-            abscissa_axis_units_lab="Hz",
-            ordinate_spec_data_type=DISPLACEMENT,
-            ordinate_len_unit_exp=1,
-            ordinate_axis_units_lab="m",
-            orddenom_spec_data_type=FORCE,
-            orddenom_force_unit_exp=1,
-            orddenom_axis_units_lab="N",
-            **common,
-        ),
     ]
-    for label, data, kind, unit, exps in (
-        ("excitation force", rec.force, FORCE, "N", dict(ordinate_force_unit_exp=1)),
-        (
-            "load-point displacement",
-            rec.displacement,
-            DISPLACEMENT,
-            "m",
-            dict(ordinate_len_unit_exp=1),
-        ),
-    ):
-        sets.append(
-            pyuff.prepare_58(
-                func_type=TIME,
-                id1=label,
-                id2=str(run_dir.name),
-                rsp_dir=3 if kind != FORCE else ref_dir,
-                ref_dir=ref_dir,
-                data=np.asarray(data, float),
-                x=rec.time,
-                abscissa_spec_data_type=TIME_TYPE,
-                abscissa_axis_units_lab="s",
-                ordinate_spec_data_type=kind,
-                ordinate_axis_units_lab=unit,
-                orddenom_spec_data_type=0,
-                z_axis_spec_data_type=0,
-                **exps,
-                **common,
-            )
-        )
-    return sets
+    names = ["151 header", "164 units"]
+    left_out: list[str] = []
+    if (run_dir / "analysis.h5").is_file():
+        a = analysis_file.read(run_dir / "analysis.h5", ["frf/frequency", "frf/H"])
+        sets.append(_frf(a["frf/frequency"], a["frf/H"], node, ref_dir, run_dir.name))
+        names.append("58 point FRF H1")
+    else:
+        left_out.append("the FRF (no analysis.h5: run `slipdamp analyze` to add it)")
+    sets += _time_series(rec, node, ref_dir, run_dir.name)
+    names += ["58 force time series", "58 displacement time series", "58 velocity time series"]
+    return sets, tuple(names), tuple(left_out)
 
 
-def export_uff(run_dir: str | Path, path: str | Path | None = None) -> Path:
-    """Write the UFF file (atomically) and return its path."""
+def export_uff(run_dir: str | Path, path: str | Path | None = None) -> UffExport:
+    """Write the UFF file of a run (atomically); say what it holds and what it left out."""
     import pyuff
 
     run_dir = Path(run_dir)
     path = Path(path) if path is not None else run_dir / "export" / f"{run_dir.name}.uff"
+    sets, names, left_out = uff_datasets(run_dir)
     path.parent.mkdir(parents=True, exist_ok=True)
-    sets = uff_datasets(run_dir)
     with atomic_path(path) as tmp:
         tmp.unlink()  # pyuff appends to an existing file
         pyuff.UFF(str(tmp)).write_sets(sets, mode="add")
-    return path
+    return UffExport(path, names, left_out)

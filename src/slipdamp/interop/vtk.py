@@ -29,8 +29,11 @@ from ..config import load_config
 from ..errors import InputError
 from ..io import atomic_path, write_text
 from ..model import build_model
-from ..record import fields, h5
+from ..modes import solve_modes
+from ..record import fields, results
 
+#: modes of each interface limit written to modes_<limit>.vtu
+VTK_MODES = 12
 #: interface channels of results.h5 exported per pair
 INTERFACE = {
     "slip": "contact/slip",
@@ -58,7 +61,7 @@ def _pvd(path: Path, entries: list[tuple[float, str]]) -> None:
     )
 
 
-def export_vtk(run_dir: Path, out: Path | None = None, modes: int = 12) -> list[Path]:
+def export_vtk(run_dir: Path, out: Path | None = None, modes: int = VTK_MODES) -> list[Path]:
     """Write the VTU series, indexes and mode shapes of ``run_dir``; return the written paths."""
     run_dir = Path(run_dir)
     res, fpath = run_dir / "results.h5", run_dir / "fields.h5"
@@ -72,7 +75,7 @@ def export_vtk(run_dir: Path, out: Path | None = None, modes: int = 12) -> list[
     nodes = model.mesh.nodes
     cells = [("hexahedron", model.mesh.elements)]
     snap = fields.read(fpath)
-    rec = h5.read(res, ["time", *INTERFACE.values()])
+    rec = results.read(res, ["time", *INTERFACE.values()])
     pairs_xyz = nodes[model.pairs.lower]
     vertices = [("vertex", np.arange(len(pairs_xyz))[:, None])]
     written: list[Path] = []
@@ -95,8 +98,6 @@ def export_vtk(run_dir: Path, out: Path | None = None, modes: int = 12) -> list[
     if iface:
         _pvd(out / "interface.pvd", iface)
         written.append(out / "interface.pvd")
-    from ..modes import solve_modes
-
     for limit in ("stuck", "open") if model.pairs.n_pairs else ("stuck",):
         m = solve_modes(model, modes, limit)
         data = {

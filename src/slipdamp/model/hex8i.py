@@ -48,7 +48,7 @@ def shape_functions(xi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     N : (n_points, 8);  dN : (n_points, 8, 3), dN[p, a, i] = dN_a / dxi_i
 
     >>> N, dN = shape_functions(np.zeros((1, 3)))
-    >>> N.sum(), dN.sum(axis=1).round(12).tolist()
+    >>> float(N.sum()), dN.sum(axis=1).round(12).tolist()
     (1.0, [[0.0, 0.0, 0.0]])
     """
     c = HEX_CORNERS[None, :, :]  # (1, 8, 3)

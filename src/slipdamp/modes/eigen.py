@@ -28,6 +28,10 @@ from .labels import label_modes
 
 Limit = Literal["stuck", "sliding", "open"]
 
+#: modes solved per limit to label the peaks the analysis reports (B1, B2, B3, T1) and
+#: the summary's f1: on every named case B3 and T1 are among the lowest 10
+LABELLED_MODES = 10
+
 
 @dataclass(frozen=True)
 class ModalResult:
@@ -93,6 +97,14 @@ def solve_modes(
     f = np.sqrt(np.clip(w2, 0.0, None)) / (2 * np.pi)
     labels, kinds = label_modes(model, phi)
     return ModalResult(f, phi, labels, kinds, limit)
+
+
+def limit_frequencies(model: Model, n_modes: int = LABELLED_MODES) -> tuple[dict, dict]:
+    """Eigen-frequencies (label -> Hz) of the stuck and the open limit (the open one
+    equals the stuck one for a model without contact pairs)."""
+    stuck = solve_modes(model, n_modes, "stuck").by_label()
+    open_ = solve_modes(model, n_modes, "open").by_label() if model.pairs.n_pairs else dict(stuck)
+    return stuck, open_
 
 
 def frequency_shifts(stuck: ModalResult, open_: ModalResult) -> dict[str, float]:

@@ -1,12 +1,14 @@
 """A run's record as an xarray Dataset (``slipdamp.load(DIR)``).
 
-Dimensions: ``time`` (s), ``pair`` (contact pair index), ``component``
-("t1", "t2": the tangential directions, x and y for a horizontal interface),
-``state`` ("open", "stick", "slip") for the state counts, ``xyz``. Every variable
-carries the ``unit`` and ``description`` attributes of results.h5 (also as
-``units``, the CF name that xarray's plotting shows); the root attributes
-(config, dt, sample rate, completeness) become the Dataset's attributes.
-The arrays are read into memory (the default full run: about 95 MB).
+Dimensions and units are those of schema.py: ``time`` (s), ``pair``
+(contact pair index), ``component`` ("t1", "t2": the tangential directions, x
+and y for a horizontal interface), ``state`` ("open", "stick", "slip") for
+the state counts, ``xyz``.  Every variable is named by its dataset path with
+``/`` replaced by ``_`` and carries the ``unit`` and ``description``
+attributes (also as ``units``, the CF name that xarray's plotting shows); the
+root attributes (config, dt, sample rate, completeness) become the
+Dataset's attributes.  The arrays are read into memory (the default full
+run: about 95 MB).
 """
 
 from __future__ import annotations
@@ -17,6 +19,15 @@ import h5py
 import numpy as np
 
 from ..errors import InputError
+from .schema import COORDINATES, PAIRS, RESULTS
+
+
+def _plain(v):
+    if isinstance(v, bytes):
+        return v.decode()
+    if isinstance(v, np.bool_):
+        return bool(v)
+    return v
 
 
 def load(run_dir: str | Path):
@@ -29,41 +40,17 @@ def load(run_dir: str | Path):
     data_vars = {}
     with h5py.File(path, "r", libver="latest", swmr=True) as f:
         n = f["time"].shape[0]
+        for d in RESULTS + PAIRS:
+            if d.name == "time" or d.name not in f:
+                continue
+            ds = f[d.name]
+            arr = ds[:n] if d.dims[0] == "time" else ds[()]
+            attrs = {k: _plain(v) for k, v in ds.attrs.items()}
+            attrs["units"] = attrs.get("unit", d.unit)
+            data_vars[d.var_name] = (d.dims, arr, attrs)
         time = f["time"][:n]
-
-        def attrs(ds):
-            a = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in ds.attrs.items()}
-            if "unit" in a:
-                a["units"] = a["unit"]
-            return a
-
-        def visit(name, obj):
-            if not isinstance(obj, h5py.Dataset) or name == "time":
-                return
-            if name.startswith("pairs/"):
-                dims = ("pair",) if obj.ndim == 1 else ("pair", "xyz")
-                data_vars[name.replace("/", "_")] = (dims, obj[()], attrs(obj))
-                return
-            arr = obj[:n]
-            if arr.ndim == 1:
-                dims = ("time",)
-            elif name == "contact/state_counts":
-                dims = ("time", "state")
-            elif arr.ndim == 2:
-                dims = ("time", "pair")
-            else:
-                dims = ("time", "pair", "component")
-            data_vars[name.replace("/", "_")] = (dims, arr, attrs(obj))
-
-        f.visititems(visit)
-        root = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
-    coords = {
-        "time": ("time", time, {"unit": "s", "units": "s"}),
-        "component": ["t1", "t2"],
-        "state": ["open", "stick", "slip"],
-        "xyz": ["x", "y", "z"],
-    }
-    n_pairs = next((v[1].shape[0] for k, v in data_vars.items() if k == "pairs_area"), 0)
-    coords["pair"] = np.arange(n_pairs)
-    root = {k: (bool(v) if isinstance(v, np.bool_) else v) for k, v in root.items()}
+        root = {k: _plain(v) for k, v in f.attrs.items()}
+        n_pairs = f["pairs/area"].shape[0]
+    coords = {"time": ("time", time, {"unit": "s", "units": "s"}), "pair": np.arange(n_pairs)}
+    coords.update({k: list(v) for k, v in COORDINATES.items()})
     return xr.Dataset(data_vars, coords=coords, attrs=root)

@@ -3,7 +3,8 @@
 Sections: the models of every case, the pristine verification (modes, Fig. 6;
 FRF against the eigen-frequencies, Fig. 7), one section per study (figures,
 peak table, separation, dissipation table), our Table 1 beside the paper's,
-the paper-vs-slipdamp findings, wall times, configs and versions.
+the paper-vs-slipdamp findings, wall times, configs and versions.  Every table
+is a :class:`~.tables.Table`, the same the study's tables.md renders.
 """
 
 from __future__ import annotations
@@ -11,11 +12,16 @@ from __future__ import annotations
 import base64
 import html
 import platform
-from importlib import metadata
+from dataclasses import dataclass, field
 from pathlib import Path
 
+from .._version import __version__
+from ..analysis.run_analysis import PEAK_LABELS
 from ..io import write_text
-from ..studies.compare import PEAK_LABELS
+from ..provenance import versions
+from ..studies.compare import Comparison
+from ..studies.findings import Finding, Table1Cell
+from .tables import Mark, Table, cell_text, num, study_tables
 
 CSS = """
 body{font-family:DejaVu Sans,Arial,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;
@@ -31,7 +37,42 @@ figcaption{font-size:.9em;color:#444}pre{background:#f7f7f7;padding:.6em;overflo
 .grid{display:grid;grid-template-columns:repeat(auto-fill,minmax(320px,1fr));gap:.6em}
 """
 
-VERSIONS = ("slipdamp", "numpy", "scipy", "numba", "h5py", "matplotlib", "pydantic", "dask")
+
+@dataclass(frozen=True)
+class CaseInfo:
+    """One distinct case of the reproduction."""
+
+    label: str
+    hash: str
+    status: str
+    wall_time_s: float | None
+    config_toml: str
+
+
+@dataclass(frozen=True)
+class Verification:
+    """The pristine beam: its eigen-frequencies, its sweep's FRF peaks, their figures."""
+
+    modes: dict[str, float]
+    peaks: dict[str, float]
+    figures: list[tuple[str, Path]] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class ReportContext:
+    """Everything the report shows."""
+
+    summary_line: str
+    models: dict[str, Path]  #: case name -> model picture (PNG)
+    verification: Verification
+    comparisons: dict[str, Comparison]
+    study_fig_dirs: dict[str, Path]
+    table_1: dict[str, dict[str, Table1Cell]]
+    findings: list[Finding]
+    cases: list[CaseInfo]
+    notes: str = ""
+    cpus: int | None = None
+    git_commit: str | None = None
 
 
 def _img(path: Path, caption: str) -> str:
@@ -41,194 +82,101 @@ def _img(path: Path, caption: str) -> str:
     return f"<figure>{img}<figcaption>{cap}</figcaption></figure>"
 
 
-def _table(header: list[str], rows: list[list]) -> str:
-    h = "".join(f"<th>{html.escape(str(c))}</th>" for c in header)
-    body = "".join("<tr>" + "".join(f"<td>{c}</td>" for c in r) + "</tr>" for r in rows)
-    return f"<table><tr>{h}</tr>{body}</table>"
+def _check(v: bool | None) -> Mark:
+    return Mark(v, yes="\u2713", no="\u2717")
 
 
-def _mark(v) -> str:
-    if v is None:
-        return '<span class="na">n/a</span>'
-    return '<span class="yes">agrees</span>' if v else '<span class="no">differs</span>'
+def _models(ctx: ReportContext) -> list[str]:
+    parts = ["<h2 id='models'>Models</h2><div class='grid'>"]
+    parts += [_img(path, f"model {name}") for name, path in ctx.models.items()]
+    return parts + ["</div>"]
 
 
-def _check(v) -> str:
-    return '<span class="na">-</span>' if v is None else ("&#10003;" if v else "&#10007;")
-
-
-def _num(x, fmt="{:.4g}", scale=1.0) -> str:
-    return "-" if x is None else fmt.format(x * scale)
-
-
-def _study_section(name: str, comp: dict, fig_dir: Path) -> str:
-    out = [f'<h2 id="{name}">Study: {html.escape(comp["title"])}</h2>']
-    for fig in comp.get("figures", []):
-        if fig.endswith(".png"):
-            out.append(_img(fig_dir / fig, f"{comp['title']}: {fig[:-4].split('_', 1)[-1]}"))
+def _verification(ctx: ReportContext) -> list[str]:
+    v = ctx.verification
+    parts = ["<h2 id='verification'>Pristine beam: modes and FRF (paper Figs 6, 7)</h2>"]
+    parts += [_img(path, cap) for cap, path in v.figures]
     rows = []
-    for r in comp["peaks"]:
-        cells = [html.escape(r["case"])]
-        for m in PEAK_LABELS:
-            f, s = r[m], r[f"{m}_shift_pct"]
-            cells.append("-" if f is None else f"{f:.2f}" + ("" if s is None else f" ({s:+.2f} %)"))
-        rows.append(cells)
-    out.append("<h3>FRF peaks (Hz) and shift against the pristine beam</h3>")
-    out.append(_table(["case", *PEAK_LABELS], rows))
-    out.append("<h3>Do the peaks separate the damaged cases?</h3>")
-    out.append(
-        _table(
-            ["family", "separates", "mode", "largest difference (Hz)", "/ threshold"],
-            [
-                [
-                    f,
-                    _check(s["separates"]),
-                    s["mode"] or "-",
-                    f"{s['max_difference_hz']:.2f}",
-                    f"{s['ratio_to_threshold']:.2f}",
-                ]
-                for f, s in comp["separation"].items()
-            ],
-        )
-    )
-    out.append("<h3>Dissipation</h3>")
-    out.append(
-        _table(
-            [
-                "case",
-                "FDE (mJ)",
-                "AFDP (mW)",
-                "slip fraction",
-                "eta_1 ... eta_6",
-                "NSE",
-                "balance error",
-                "wall (s)",
-            ],
-            [
-                [
-                    html.escape(m["case"]),
-                    _num(m["fde_j"], scale=1e3),
-                    _num(m["afdp_w"], scale=1e3),
-                    _num(m["fraction_slip"]),
-                    " ".join(f"{v:.3g}" for v in m["eta_n"] or []),
-                    _num(m["nse"]),
-                    _num(m["energy_balance_error"], "{:.3%}"),
-                    _num(m["wall_time_s"], "{:.0f}"),
-                ]
-                for m in comp["metrics"]
-            ],
-        )
-    )
-    return "\n".join(out)
+    for m in PEAK_LABELS:
+        if m not in v.modes:
+            continue
+        p = v.peaks.get(m)
+        diff = None if p is None else f"{100 * (p / v.modes[m] - 1):+.3f} %"
+        rows.append([m, f"{v.modes[m]:.2f}", num(p, "{:.2f}"), diff])
+    header = ["mode", "eigen-frequency (Hz)", "FRF peak of the sweep (Hz)", "difference"]
+    parts.append(Table("", header, rows).to_html())
+    return parts
 
 
-def write_report(out: Path, ctx: dict) -> Path:
-    """Write DIR/report.html from the reproduce context (plain dicts and figure paths)."""
-    out = Path(out)
+def _study(name: str, comp: Comparison, fig_dir: Path) -> list[str]:
+    parts = [f'<h2 id="{name}">Study: {html.escape(comp.title)}</h2>']
+    for fig in comp.figures:
+        if fig.endswith(".png"):
+            parts.append(_img(fig_dir / fig, f"{comp.title}: {fig[:-4].split('_', 1)[-1]}"))
+    return parts + [t.to_html() for t in study_tables(comp)]
+
+
+def _table_1(ctx: ReportContext) -> list[str]:
+    header = ["", "debond size: ours / paper", "debond pattern: ours / paper",
+              "layup (position): ours / paper"]
+    rows = []
+    for fam, cols in ctx.table_1.items():
+        cells = []
+        for study in ("size", "pattern", "position"):
+            c = cols[study]
+            cells.append(f"{cell_text(_check(c.ours))} / {cell_text(_check(c.paper))}")
+        rows.append([fam, *cells])
+    return [
+        "<h2 id='table1'>Table 1 from our data (which modes separate which configurations)</h2>",
+        Table("", header, rows).to_html(),
+    ]
+
+
+def _findings(ctx: ReportContext) -> list[str]:
+    rows = [[f.study, f.paper, f.ours, Mark(f.agrees, "agrees", "differs")] for f in ctx.findings]
+    return [
+        "<h2 id='findings'>Paper vs slipdamp</h2>",
+        Table("", ["study", "the paper finds", "our data shows", ""], rows).to_html(),
+        f"<p>{html.escape(ctx.notes)}</p>",
+    ]
+
+
+def _cases(ctx: ReportContext) -> list[str]:
+    rows = [[c.label, c.hash, c.status, num(c.wall_time_s, "{:.0f}")] for c in ctx.cases]
+    parts = [
+        "<h2 id='runs'>Cases, wall times, configurations</h2>",
+        Table("", ["case", "hash", "status", "wall time (s)"], rows).to_html(),
+    ]
+    for c in ctx.cases:
+        parts.append(
+            f"<details><summary>{html.escape(c.label)} ({c.hash})</summary>"
+            f"<pre>{html.escape(c.config_toml)}</pre></details>"
+        )
+    return parts
+
+
+def _versions(ctx: ReportContext) -> list[str]:
+    rows = [["slipdamp", __version__]] + [[k, v or "-"] for k, v in versions().items()]
+    rows.append(["machine", f"{platform.machine()}, {ctx.cpus or '?'} cores"])
+    if ctx.git_commit:
+        rows.append(["git commit", ctx.git_commit])
+    return ["<h2 id='versions'>Versions</h2>", Table("", ["", "version"], rows).to_html()]
+
+
+def write_report(out: Path, ctx: ReportContext) -> Path:
+    """Write DIR/report.html from the reproduction's context."""
     parts = [
         "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>",
         "<title>slipdamp reproduction</title>",
         f"<style>{CSS}</style></head><body>",
         "<h1>Friction-induced dissipation in debonded beams: reproduction with slipdamp</h1>",
-        f"<p>{html.escape(ctx['summary_line'])}</p>",
-        "<h2 id='models'>Models</h2><div class='grid'>",
+        f"<p>{html.escape(ctx.summary_line)}</p>",
     ]
-    for name, path in ctx["models"].items():
-        parts.append(_img(path, f"model {name}"))
-    parts.append("</div>")
-    parts.append("<h2 id='verification'>Pristine beam: modes and FRF (paper Figs 6, 7)</h2>")
-    for cap, path in ctx["verification_figures"]:
-        parts.append(_img(path, cap))
-    v = ctx["verification"]
-    parts.append(
-        _table(
-            ["mode", "eigen-frequency (Hz)", "FRF peak of the sweep (Hz)", "difference"],
-            [
-                [
-                    m,
-                    f"{v['modes'][m]:.2f}",
-                    _num(v["peaks"].get(m), "{:.2f}"),
-                    "-"
-                    if v["peaks"].get(m) is None
-                    else f"{100 * (v['peaks'][m] / v['modes'][m] - 1):+.3f} %",
-                ]
-                for m in PEAK_LABELS
-                if m in v["modes"]
-            ],
-        )
-    )
-    for name, comp in ctx["comparisons"].items():
-        parts.append(_study_section(name, comp, ctx["study_fig_dirs"][name]))
-    parts.append(
-        "<h2 id='table1'>Table 1 from our data (which modes separate which configurations)</h2>"
-    )
-    t1 = ctx["table_1"]
-    parts.append(
-        _table(
-            [
-                "",
-                "debond size: ours / paper",
-                "debond pattern: ours / paper",
-                "layup (position): ours / paper",
-            ],
-            [
-                [fam]
-                + [
-                    f"{_check(c[s]['ours'])} / {_check(c[s]['paper'])}"
-                    for s in ("size", "pattern", "position")
-                ]
-                for fam, c in t1.items()
-            ],
-        )
-    )
-    parts.append("<h2 id='findings'>Paper vs slipdamp</h2>")
-    parts.append(
-        _table(
-            ["study", "the paper finds", "our data shows", ""],
-            [
-                [
-                    html.escape(r["study"]),
-                    html.escape(r["paper"]),
-                    html.escape(r["ours"]),
-                    _mark(r["agrees"]),
-                ]
-                for r in ctx["findings"]
-            ],
-        )
-    )
-    parts.append(f"<p>{html.escape(ctx.get('notes', ''))}</p>")
-    parts.append("<h2 id='runs'>Cases, wall times, configurations</h2>")
-    parts.append(
-        _table(
-            ["case", "hash", "status", "wall time (s)"],
-            [
-                [
-                    html.escape(c["label"]),
-                    c["hash"],
-                    c["status"],
-                    _num(c.get("wall_time_s"), "{:.0f}"),
-                ]
-                for c in ctx["cases"]
-            ],
-        )
-    )
-    for c in ctx["cases"]:
-        parts.append(
-            f"<details><summary>{html.escape(c['label'])} ({c['hash']})</summary>"
-            f"<pre>{html.escape(c.get('config_toml', ''))}</pre></details>"
-        )
-    vers = []
-    for pkg in VERSIONS:
-        try:
-            vers.append([pkg, metadata.version(pkg)])
-        except metadata.PackageNotFoundError:
-            vers.append([pkg, "-"])
-    vers.append(["python", platform.python_version()])
-    vers.append(["machine", f"{platform.machine()}, {ctx.get('cpus', '?')} cores"])
-    if ctx.get("git_commit"):
-        vers.append(["git commit", ctx["git_commit"]])
-    parts.append("<h2 id='versions'>Versions</h2>" + _table(["", "version"], vers))
+    parts += _models(ctx) + _verification(ctx)
+    for name, comp in ctx.comparisons.items():
+        parts += _study(name, comp, ctx.study_fig_dirs[name])
+    parts += _table_1(ctx) + _findings(ctx) + _cases(ctx) + _versions(ctx)
     parts.append("</body></html>")
-    path = out / "report.html"
+    path = Path(out) / "report.html"
     write_text(path, "\n".join(parts))
     return path

@@ -1,19 +1,26 @@
-"""Transient solvers: explicit central difference (explicit.py, kernel.py) and the
-reduced-order solver (reduced.py, reduced_kernel.py, interface_solve.py), with one interface:
-``prepare(cfg, model)``, ``initial_state(model, problem)``, ``advance(problem,
-state, n_samples)`` and the state type ``STATE``."""
+"""Transient solvers of the debonded beam, both implementing :class:`Solver`
+(protocol.py): the explicit central-difference solver (explicit/) and the
+reduced-order solver (reduced/).  What both share is in common.py (sample
+grid, anti-alias filter, constant loads, chunk wrapper) and compiled.py
+(the compiled filter step and the record's channel layout).
+"""
 
 from __future__ import annotations
 
-from types import ModuleType
+from .explicit import ExplicitSolver
+from .protocol import Solver, State
+from .reduced import ReducedSolver
+
+#: the solver of each ``solver.kind``
+KINDS = ("explicit", "reduced")
 
 
-def solver_module(kind: str) -> ModuleType:
-    """The module implementing ``solver.kind`` = ``kind``."""
-    if kind == "reduced":
-        from . import reduced
+def get_solver(kind: str) -> Solver:
+    """The solver implementing ``solver.kind`` = ``kind`` ("explicit" or "reduced")."""
+    for solver in (ExplicitSolver, ReducedSolver):
+        if solver.kind == kind:
+            return solver()
+    raise ValueError(f"unknown solver kind {kind!r}; known: {', '.join(KINDS)}")
 
-        return reduced
-    from . import explicit
 
-    return explicit
+__all__ = ["KINDS", "ExplicitSolver", "ReducedSolver", "Solver", "State", "get_solver"]

@@ -1,13 +1,17 @@
 """The paper's findings (Sections 3.2, 4.2, 5) beside what our comparisons show.
 
-Each check reads the comparison dicts of :mod:`.compare` and returns one row:
-the finding as the paper states it, what our data shows (numbers), and
-whether they agree (None where our data cannot tell).
+Each check reads the :class:`~.compare.Comparison` of a study and returns
+:class:`Finding` rows: the finding as the paper states it, what our data
+shows (numbers), and whether they agree (None where our data cannot tell).
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
+
+from .compare import Comparison
 
 #: the paper's Table 1: does the family separate the configurations of a study?
 PAPER_TABLE_1 = {
@@ -16,28 +20,37 @@ PAPER_TABLE_1 = {
 }
 
 
-def _m(comp: dict, case: str) -> dict | None:
-    return next((m for m in comp["metrics"] if m["case"] == case), None)
+@dataclass(frozen=True)
+class Finding:
+    """A finding of the paper beside what our data shows."""
+
+    study: str
+    paper: str  #: the finding as the paper states it
+    ours: str  #: what our data shows, with numbers
+    agrees: bool | None  #: None where our data cannot tell
 
 
-def _shift(comp: dict, case: str, mode: str) -> float | None:
-    row = next((r for r in comp["peaks"] if r["case"] == case), None)
-    return None if row is None else row.get(f"{mode}_shift_pct")
+@dataclass(frozen=True)
+class Table1Cell:
+    """Does a mode family separate a study's configurations: ours and the paper's mark."""
+
+    ours: bool | None
+    paper: bool
 
 
-def _row(study, paper, ours, agrees):
-    return {"study": study, "paper": paper, "ours": ours, "agrees": agrees}
+def _row(study, paper, ours, agrees) -> Finding:
+    return Finding(study, paper, ours, agrees)
 
 
 def _fmt(x, unit="", scale=1.0, digits=3):
     return "n/a" if x is None else f"{x * scale:.{digits}g}{unit}"
 
 
-def cof_findings(c: dict) -> list[dict]:
+def cof_findings(c: Comparison) -> list[Finding]:
     rows = []
-    dam = [m for m in c["metrics"] if m["case"] != "pristine"]
-    mu = np.array([float(m["case"].split("=")[1]) for m in dam])
-    afdp = np.array([m["afdp_w"] for m in dam])
+    dam = c.damaged()
+    mu = np.array([float(m.case.split("=")[1]) for m in dam])
+    afdp = np.array([m.afdp_w for m in dam])
     if len(mu) >= 3:
         i = int(np.argmin(afdp))
         interior = 0 < i < len(mu) - 1
@@ -53,7 +66,7 @@ def cof_findings(c: dict) -> list[dict]:
                 bool(interior and abs(mu[i] - 1.1) <= 0.21),
             )
         )
-        slip = np.array([m["fraction_slip"] or 0.0 for m in dam])
+        slip = np.array([m.fraction_slip or 0.0 for m in dam])
         rows.append(
             _row(
                 "cof",
@@ -63,7 +76,7 @@ def cof_findings(c: dict) -> list[dict]:
                 bool(slip[-1] < slip[0]),
             )
         )
-        lead = [int(np.argmax(np.abs(m["eta_n"]))) + 1 for m in dam]
+        lead = [int(np.argmax(np.abs(m.eta_n))) + 1 for m in dam]
         rows.append(
             _row(
                 "cof",
@@ -76,39 +89,39 @@ def cof_findings(c: dict) -> list[dict]:
     return rows
 
 
-def pattern_findings(c: dict) -> list[dict]:
-    lo, tr = _m(c, "longitudinal-20"), _m(c, "transverse-20")
+def pattern_findings(c: Comparison) -> list[Finding]:
+    lo, tr = c.metric("longitudinal-20"), c.metric("transverse-20")
     if lo is None or tr is None:
         return []
     rows = [
         _row(
             "pattern",
             "the transverse debond dissipates more in total (larger FDE, Fig. 16)",
-            f"FDE transverse {_fmt(tr['fde_j'], ' mJ', 1e3)}, "
-            f"longitudinal {_fmt(lo['fde_j'], ' mJ', 1e3)}",
-            tr["fde_j"] > lo["fde_j"],
+            f"FDE transverse {_fmt(tr.fde_j, ' mJ', 1e3)}, "
+            f"longitudinal {_fmt(lo.fde_j, ' mJ', 1e3)}",
+            tr.fde_j > lo.fde_j,
         ),
         _row(
             "pattern",
             "the transverse debond starts sliding earlier",
-            f"first slip transverse {_fmt(tr.get('slip_onset_s'), ' s')}, "
-            f"longitudinal {_fmt(lo.get('slip_onset_s'), ' s')}",
+            f"first slip transverse {_fmt(tr.slip_onset_s, ' s')}, "
+            f"longitudinal {_fmt(lo.slip_onset_s, ' s')}",
             None
-            if tr.get("slip_onset_s") is None or lo.get("slip_onset_s") is None
-            else tr["slip_onset_s"] < lo["slip_onset_s"],
+            if tr.slip_onset_s is None or lo.slip_onset_s is None
+            else tr.slip_onset_s < lo.slip_onset_s,
         ),
     ]
-    if tr["nse"] is not None and lo["nse"] is not None:
+    if tr.nse is not None and lo.nse is not None:
         rows.append(
             _row(
                 "pattern",
                 "NSE is higher for the transverse debond (Fig. 17b)",
-                f"NSE transverse {tr['nse']:.4f}, longitudinal {lo['nse']:.4f}",
-                tr["nse"] > lo["nse"],
+                f"NSE transverse {tr.nse:.4f}, longitudinal {lo.nse:.4f}",
+                tr.nse > lo.nse,
             )
         )
     s = {
-        m: [_shift(c, k, m) for k in ("longitudinal-20", "transverse-20")]
+        m: [c.shift(k, m) for k in ("longitudinal-20", "transverse-20")]
         for m in ("B1", "B3", "T1")
     }
     if all(v is not None for vals in s.values() for v in vals):
@@ -126,21 +139,21 @@ def pattern_findings(c: dict) -> list[dict]:
     return rows
 
 
-def position_findings(c: dict) -> list[dict]:
-    sy, asy = _m(c, "symmetric-20"), _m(c, "asymmetric-20")
+def position_findings(c: Comparison) -> list[Finding]:
+    sy, asy = c.metric("symmetric-20"), c.metric("asymmetric-20")
     if sy is None or asy is None:
         return []
     rows = [
         _row(
             "position",
             "the asymmetric debond accumulates the larger total FDE (Fig. 21)",
-            f"FDE asymmetric {_fmt(asy['fde_j'], ' mJ', 1e3)}, "
-            f"symmetric {_fmt(sy['fde_j'], ' mJ', 1e3)}",
-            asy["fde_j"] > sy["fde_j"],
+            f"FDE asymmetric {_fmt(asy.fde_j, ' mJ', 1e3)}, "
+            f"symmetric {_fmt(sy.fde_j, ' mJ', 1e3)}",
+            asy.fde_j > sy.fde_j,
         ),
     ]
     for mode in ("B3", "T1"):
-        a, s = _shift(c, "asymmetric-20", mode), _shift(c, "symmetric-20", mode)
+        a, s = c.shift("asymmetric-20", mode), c.shift("symmetric-20", mode)
         if a is not None and s is not None:
             rows.append(
                 _row(
@@ -150,7 +163,7 @@ def position_findings(c: dict) -> list[dict]:
                     s < a,
                 )
             )
-    ea, es = np.asarray(asy["eta_n"]), np.asarray(sy["eta_n"])
+    ea, es = np.asarray(asy.eta_n), np.asarray(sy.eta_n)
     share = lambda e: float(np.abs(e[0]) / max(np.abs(e).sum(), 1e-300))  # noqa: E731
     rows.append(
         _row(
@@ -161,23 +174,23 @@ def position_findings(c: dict) -> list[dict]:
             share(ea) > share(es),
         )
     )
-    if sy["nse"] is not None and asy["nse"] is not None:
+    if sy.nse is not None and asy.nse is not None:
         rows.append(
             _row(
                 "position",
                 "the symmetric debond has the higher NSE (Fig. 22b)",
-                f"NSE symmetric {sy['nse']:.4f}, asymmetric {asy['nse']:.4f}",
-                sy["nse"] > asy["nse"],
+                f"NSE symmetric {sy.nse:.4f}, asymmetric {asy.nse:.4f}",
+                sy.nse > asy.nse,
             )
         )
     return rows
 
 
-def size_findings(c: dict) -> list[dict]:
-    m = {k: _m(c, k) for k in ("size-5", "size-10", "size-20")}
+def size_findings(c: Comparison) -> list[Finding]:
+    m = {k: c.metric(k) for k in ("size-5", "size-10", "size-20")}
     if any(v is None for v in m.values()):
         return []
-    f = {k: v["fde_j"] for k, v in m.items()}
+    f = {k: v.fde_j for k, v in m.items()}
     rows = [
         _row(
             "size",
@@ -186,7 +199,7 @@ def size_findings(c: dict) -> list[dict]:
             f["size-10"] > f["size-20"],
         )
     ]
-    t1 = [_shift(c, k, "T1") for k in m]
+    t1 = [c.shift(k, "T1") for k in m]
     if all(v is not None for v in t1):
         rows.append(
             _row(
@@ -196,7 +209,7 @@ def size_findings(c: dict) -> list[dict]:
                 all(v < 0 for v in t1),
             )
         )
-    b3 = [_shift(c, k, "B3") for k in m]
+    b3 = [c.shift(k, "B3") for k in m]
     if all(v is not None for v in b3):
         rows.append(
             _row(
@@ -209,18 +222,21 @@ def size_findings(c: dict) -> list[dict]:
     return rows
 
 
-def table_1(comps: dict[str, dict]) -> dict:
+def table_1(comps: dict[str, Comparison]) -> dict[str, dict[str, Table1Cell]]:
     """Our Table 1: rows bending/torsion, columns size/pattern/position, with the paper's marks."""
-    out = {}
-    for fam in ("bending", "torsion"):
-        out[fam] = {}
-        for study in ("size", "pattern", "position"):
-            ours = comps[study]["separation"][fam]["separates"] if study in comps else None
-            out[fam][study] = {"ours": ours, "paper": PAPER_TABLE_1[fam][study]}
-    return out
+    return {
+        fam: {
+            study: Table1Cell(
+                comps[study].separation[fam].separates if study in comps else None,
+                PAPER_TABLE_1[fam][study],
+            )
+            for study in ("size", "pattern", "position")
+        }
+        for fam in ("bending", "torsion")
+    }
 
 
-def all_findings(comps: dict[str, dict]) -> list[dict]:
+def all_findings(comps: dict[str, Comparison]) -> list[Finding]:
     rows = []
     for name, fn in (
         ("cof", cof_findings),
@@ -230,19 +246,18 @@ def all_findings(comps: dict[str, dict]) -> list[dict]:
     ):
         if name in comps:
             rows += fn(comps[name])
-    t1 = table_1(comps)
-    for fam, cols in t1.items():
+    for fam, cols in table_1(comps).items():
         for study, v in cols.items():
-            if v["ours"] is None:
+            if v.ours is None:
                 continue
+            sep = comps[study].separation[fam]
             rows.append(
                 _row(
                     "Table 1",
-                    f"{fam} modes {'do' if v['paper'] else 'do not'} separate the {study} cases",
-                    f"{fam} {'separates' if v['ours'] else 'does not separate'} them "
-                    f"({comps[study]['separation'][fam]['mode']}: "
-                    f"{comps[study]['separation'][fam]['max_difference_hz']:.2f} Hz)",
-                    v["ours"] == v["paper"],
+                    f"{fam} modes {'do' if v.paper else 'do not'} separate the {study} cases",
+                    f"{fam} {'separates' if v.ours else 'does not separate'} them "
+                    f"({sep.mode}: {sep.max_difference_hz:.2f} Hz)",
+                    v.ours == v.paper,
                 )
             )
     return rows

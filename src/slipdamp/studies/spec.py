@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import itertools
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 from ..config import Config, config_hash, load_config
@@ -76,7 +76,6 @@ class Study:
     pristine: CaseSpec | None
     parameter: str | None = None
     source: Path | None = None
-    extra: dict = field(default_factory=dict)
 
     def all_cases(self) -> list[CaseSpec]:
         """Cases to run: the study's own, then the reference (if not already one of them)."""

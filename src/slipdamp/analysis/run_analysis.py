@@ -1,0 +1,377 @@
+"""The dissipation analysis of one run's record: FRF, peaks, FDE/AFDP, harmonics, eta_n.
+
+Pure functions of a record (record/results.py Record) and the eigen-frequencies
+of the model's two linear limits; the stages are named functions, their
+results typed (docs/analysis.md):
+
+* :func:`frf_stage`: H1 of the load-point displacement over the load, the
+  record decimated by 2 into 2 averaged datasets (Fig. 4), Hann window over
+  each whole dataset, zero-padded 8x for the peak positions;
+* :func:`peak_stage`: the FRF peaks labelled between the two limits; f1 is
+  the peak labelled B1 (the frequency the nonlinear beam actually shows), the
+  stuck-limit eigen-frequency if no peak is found;
+* :func:`harmonic_stage`: bands n f1 -/+ 0.1 f1, n = 1..6, ideal zero-phase
+  band-pass, over all pairs, over the loop pair (the most dissipative by
+  default) and over the region (area-weighted mean slip, total force, along x);
+* SE_RMS^(1) (Hann-windowed PSD of the mean-removed strain energy), eta_n, NSE.
+
+:class:`AnalysisSummary` is what analysis.json holds; :class:`AnalysisResult`
+adds the arrays the figures and analysis.h5 need.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..contact.states import SLIP
+from ..errors import InputError
+from ..record.results import Record
+from .dissipation import afdp
+from .energy import eta_n, nse, se_rms_band
+from .frf import frf
+from .harmonics import HarmonicDissipation, harmonic_dissipation
+from .peaks import frf_peaks, label_peaks_between
+
+#: modes whose FRF peaks are reported
+PEAK_LABELS = ("B1", "B2", "B3", "T1")
+
+#: upper end of the FRF band searched for peaks and drawn, as a fraction of the
+#: analysis sample rate: below the decimation filter's corner (0.9 x Nyquist = 0.45 fs)
+FRF_BAND_FRACTION = 0.45
+
+
+@dataclass(frozen=True)
+class AnalysisOptions:
+    """Parameters of the analysis stage, with their defaults (docs/analysis.md)."""
+
+    estimator: str = "H1"
+    window: str = "hann"
+    decimation: int = 2
+    n_datasets: int = 2
+    nfft_factor: int = 8
+    peak_rel_tol: float = 0.1
+    n_harmonics: int = 6
+    half_width: float = 0.1
+    se_window: str = "hann"
+    pair: int | None = None
+
+
+@dataclass(frozen=True)
+class LimitModes:
+    """Eigen-frequencies (label -> Hz) of the model's stuck and open interface limits."""
+
+    stuck: dict[str, float]
+    open: dict[str, float]
+
+
+@dataclass(frozen=True)
+class FrfInfo:
+    """How the FRF was estimated."""
+
+    estimator: str
+    window: str
+    sample_rate_hz: float
+    n_datasets: int
+    resolution_hz: float | None
+    band_hz: tuple[float, float]  #: the band searched for peaks (and drawn)
+
+
+@dataclass(frozen=True)
+class PairInfo:
+    """The loop pair: where it is and what it dissipated."""
+
+    index: int
+    position_mm: list[float]
+    dissipation_j: float
+    s_hyst_j: list[float]
+    eta_n: list[float]
+
+
+@dataclass(frozen=True)
+class HarmonicsInfo:
+    """The friction work split into the harmonic bands (J)."""
+
+    record_work_j: float  #: integral F dg of the band-limited record
+    solver_work_j: float  #: the solver's tangential work, FDE + stick-branch work
+    record_work_fraction: float | None
+    harmonic_bands_hz: list[list[float]]
+    s_hyst_j: list[float]
+    s_residual_j: float
+    s_total_j: float
+    eta_n: list[float]
+    pair: PairInfo
+
+
+@dataclass(frozen=True)
+class AnalysisSummary:
+    """The figures of one analysed run: the content of analysis.json."""
+
+    f1_hz: float
+    f1_source: str  #: "frf" (the B1 peak) or "modes" (the stuck B1)
+    modes_stuck_hz: dict[str, float]
+    modes_open_hz: dict[str, float]
+    frf_peaks_hz: dict[str, float]
+    limit_fraction: float
+    frf: FrfInfo
+    duration_s: float
+    fde_j: float
+    afdp_w: float
+    stick_loss_j: float
+    slip_onset_s: float | None
+    options: AnalysisOptions
+    se_rms_1: float
+    eta_n: list[float]
+    s_hyst_j: list[float]
+    harmonics: HarmonicsInfo | None = None
+    nse: float | None = None
+    figures: list[str] = field(default_factory=list)
+    analysis_wall_time_s: float | None = None
+
+    def to_json(self) -> dict[str, Any]:
+        """analysis.json: the keys of docs/analysis.md, in their order."""
+        out: dict[str, Any] = {
+            "f1_hz": self.f1_hz,
+            "f1_source": self.f1_source,
+            "modes_stuck_hz": self.modes_stuck_hz,
+            "modes_open_hz": self.modes_open_hz,
+            "frf_peaks_hz": self.frf_peaks_hz,
+            "limit_fraction": self.limit_fraction,
+            "frf": asdict(self.frf),
+            "duration_s": self.duration_s,
+            "fde_j": self.fde_j,
+            "afdp_w": self.afdp_w,
+            "stick_loss_j": self.stick_loss_j,
+            "slip_onset_s": self.slip_onset_s,
+            "options": asdict(self.options),
+            "se_rms_1": self.se_rms_1,
+        }
+        if self.harmonics is not None:
+            h = asdict(self.harmonics)
+            pair = h.pop("pair")
+            out.update(h)
+            out["pair"] = pair
+        else:
+            out.update({"eta_n": self.eta_n, "s_hyst_j": self.s_hyst_j})
+        if self.nse is not None:
+            out["nse"] = self.nse
+        if self.figures:
+            out["figures"] = self.figures
+        if self.analysis_wall_time_s is not None:
+            out["analysis_wall_time_s"] = self.analysis_wall_time_s
+        return out
+
+    @classmethod
+    def from_json(cls, d: dict[str, Any]) -> AnalysisSummary:
+        """Read analysis.json back (the inverse of :meth:`to_json`)."""
+        frf_d = dict(d["frf"])
+        frf_d["band_hz"] = tuple(frf_d["band_hz"])
+        harmonics = None
+        if "harmonic_bands_hz" in d:
+            harmonics = HarmonicsInfo(
+                **{k: d[k] for k in HarmonicsInfo.__dataclass_fields__ if k != "pair"},
+                pair=PairInfo(**d["pair"]),
+            )
+        return cls(
+            f1_hz=d["f1_hz"],
+            f1_source=d["f1_source"],
+            modes_stuck_hz=d["modes_stuck_hz"],
+            modes_open_hz=d["modes_open_hz"],
+            frf_peaks_hz=d["frf_peaks_hz"],
+            limit_fraction=d["limit_fraction"],
+            frf=FrfInfo(**frf_d),
+            duration_s=d["duration_s"],
+            fde_j=d["fde_j"],
+            afdp_w=d["afdp_w"],
+            stick_loss_j=d["stick_loss_j"],
+            slip_onset_s=d["slip_onset_s"],
+            options=AnalysisOptions(**d["options"]),
+            se_rms_1=d["se_rms_1"],
+            eta_n=d["eta_n"],
+            s_hyst_j=d["s_hyst_j"],
+            harmonics=harmonics,
+            nse=d.get("nse"),
+            figures=d.get("figures", []),
+            analysis_wall_time_s=d.get("analysis_wall_time_s"),
+        )
+
+
+@dataclass(frozen=True)
+class AnalysisResult:
+    """:class:`AnalysisSummary` and the arrays behind it (figures, analysis.h5)."""
+
+    summary: AnalysisSummary
+    frf_frequency: np.ndarray  #: Hz
+    frf: np.ndarray  #: complex H (m/N)
+    harmonics_all: HarmonicDissipation | None  #: every pair, no loops
+    harmonics_pair: HarmonicDissipation | None  #: the loop pair, with loops
+    harmonics_region: HarmonicDissipation | None  #: the region, with loops
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The datasets of analysis.h5 (record/schema.py ANALYSIS)."""
+        out = {"frf/frequency": self.frf_frequency, "frf/H": self.frf}
+        if self.harmonics_all is not None:
+            out["work_spectrum/frequency"] = self.harmonics_all.freq
+            out["work_spectrum/work"] = self.harmonics_all.work_spectrum
+        return out
+
+
+def slip_onset(rec: Record) -> float | None:
+    """First sample time at which any pair slipped (from contact/state_counts), s."""
+    idx = np.flatnonzero(rec.state_counts[:, SLIP] > 0)
+    return float(rec.time[idx[0]]) if idx.size else None
+
+
+def crossing_times(rec: Record, freqs: list[float]) -> list[float]:
+    """Times at which the excitation's instantaneous frequency passes each of ``freqs``."""
+    fr = rec.frequency
+    if fr.size > 1 and np.all(np.diff(fr) > 0):
+        return [float(np.interp(f, fr, rec.time)) for f in freqs if fr[0] <= f <= fr[-1]]
+    return []
+
+
+def frf_stage(rec: Record, o: AnalysisOptions) -> tuple[np.ndarray, np.ndarray, FrfInfo]:
+    """The point FRF of the record: (frequency Hz, H m/N, how it was estimated)."""
+    fs_out = rec.sample_rate / o.decimation
+    n_ds = min(o.n_datasets, o.decimation)
+    n_out = len(range(0, rec.time.size, o.decimation)) - (1 if n_ds > 1 else 0)
+    freq, H = frf(
+        rec.displacement,
+        rec.force,
+        rec.sample_rate,
+        estimator=o.estimator,
+        window=o.window,
+        nfft=o.nfft_factor * n_out,
+        fs_out=fs_out if o.decimation > 1 else None,
+        n_datasets=n_ds,
+    )
+    exc = rec.cfg.excitation
+    T = float(rec.time[-1])
+    info = FrfInfo(
+        estimator=o.estimator,
+        window=o.window,
+        sample_rate_hz=fs_out,
+        n_datasets=n_ds,
+        resolution_hz=1.0 / T if T > 0 else None,
+        band_hz=(exc.f_start_hz, min(exc.f_end_hz, FRF_BAND_FRACTION * fs_out)),
+    )
+    return freq, H, info
+
+
+def peak_stage(
+    freq: np.ndarray, H: np.ndarray, band: tuple[float, float], modes: LimitModes,
+    o: AnalysisOptions,
+) -> tuple[dict[str, float], float, float, str]:
+    """Labelled FRF peaks, the limit fraction that labels them best, f1 and its source."""
+    f_lo, f_hi = band
+    sel = (freq >= f_lo) & (freq <= f_hi)
+    peaks = frf_peaks(freq[sel], H[sel], f_lo, f_hi)
+    targets = {k: modes.stuck[k] for k in PEAK_LABELS if k in modes.stuck}
+    labelled, limit_fraction = label_peaks_between(
+        peaks, {k: modes.open[k] for k in targets if k in modes.open}, targets, o.peak_rel_tol
+    )
+    if "B1" in labelled:
+        f1, source = labelled["B1"], "frf"
+    else:
+        f1, source = modes.stuck.get("B1"), "modes"
+    if f1 is None:
+        raise InputError("analysis", "the model has no first bending mode B1 to define f1")
+    return labelled, limit_fraction, f1, source
+
+
+def harmonic_stage(
+    rec: Record, f1: float, se1: float, o: AnalysisOptions
+) -> tuple[HarmonicsInfo, HarmonicDissipation, HarmonicDissipation, HarmonicDissipation]:
+    """Per-harmonic friction work over all pairs, the loop pair and the region."""
+    fs, n_pairs = rec.sample_rate, rec.n_pairs
+    hd = harmonic_dissipation(
+        rec.slip, rec.friction_force, fs, f1, o.n_harmonics, o.half_width, loops=False
+    )
+    per_pair = hd.areas_per_channel.sum(axis=2)  # (n, pairs)
+    pair = int(np.argmax(rec.dissipation[-1])) if o.pair is None else int(o.pair)
+    if not 0 <= pair < n_pairs:
+        raise InputError("pair", f"index {pair} outside 0..{n_pairs - 1}")
+    hp = harmonic_dissipation(
+        rec.slip[:, pair], rec.friction_force[:, pair], fs, f1, o.n_harmonics, o.half_width
+    )
+    # the region's loop: area-weighted mean slip and total force along x
+    wts = rec.area / rec.area.sum()
+    hr = harmonic_dissipation(
+        rec.slip[:, :, 0] @ wts,
+        rec.friction_force[:, :, 0].sum(axis=1),
+        fs,
+        f1,
+        o.n_harmonics,
+        o.half_width,
+    )
+    # the record's integral F dg (exact for the band-limited record) against the
+    # solver's tangential work: the share of the friction work below the record's cut-off
+    solver_work = float(rec.friction[-1] + rec.stick_loss[-1])
+    info = HarmonicsInfo(
+        record_work_j=hd.total,
+        solver_work_j=solver_work,
+        record_work_fraction=hd.total / solver_work if solver_work != 0 else None,
+        harmonic_bands_hz=hd.bands_hz.tolist(),
+        s_hyst_j=hd.areas.tolist(),
+        s_residual_j=hd.residual,
+        s_total_j=hd.total,
+        eta_n=eta_n(hd.areas, se1).tolist(),
+        pair=PairInfo(
+            index=pair,
+            position_mm=(1e3 * rec.position[pair]).tolist(),
+            dissipation_j=float(rec.dissipation[-1, pair]),
+            s_hyst_j=per_pair[:, pair].tolist(),
+            eta_n=eta_n(per_pair[:, pair], se1).tolist(),
+        ),
+    )
+    return info, hd, hp, hr
+
+
+def analyze_record(
+    rec: Record,
+    modes: LimitModes,
+    options: AnalysisOptions = AnalysisOptions(),
+    pristine: Record | None = None,
+) -> AnalysisResult:
+    """All analysis figures of one record (``pristine``: the reference record for NSE)."""
+    o = options
+    freq, H, frf_info = frf_stage(rec, o)
+    labelled, limit_fraction, f1, f1_source = peak_stage(freq, H, frf_info.band_hz, modes, o)
+    T = float(rec.time[-1])
+    se1 = se_rms_band(rec.strain, rec.sample_rate, f1, o.half_width, window=o.se_window)
+    harmonics = hd = hp = hr = None
+    if rec.n_pairs:
+        harmonics, hd, hp, hr = harmonic_stage(rec, f1, se1, o)
+    nse_value = None
+    if pristine is not None:
+        if abs(pristine.sample_rate - rec.sample_rate) > 1e-9 * rec.sample_rate:
+            raise InputError(
+                "--pristine",
+                f"sample rate {pristine.sample_rate} Hz differs from the run's "
+                f"{rec.sample_rate} Hz",
+            )
+        nse_value = nse(rec.strain, pristine.strain, rec.sample_rate)
+    targets = [k for k in PEAK_LABELS if k in modes.stuck]
+    summary = AnalysisSummary(
+        f1_hz=f1,
+        f1_source=f1_source,
+        modes_stuck_hz={k: modes.stuck[k] for k in targets},
+        modes_open_hz={k: modes.open[k] for k in targets if k in modes.open},
+        frf_peaks_hz=labelled,
+        limit_fraction=limit_fraction,
+        frf=frf_info,
+        duration_s=T,
+        fde_j=float(rec.friction[-1]),
+        afdp_w=afdp(rec.friction, T),
+        stick_loss_j=float(rec.stick_loss[-1]),
+        slip_onset_s=slip_onset(rec),
+        options=o,
+        se_rms_1=se1,
+        eta_n=harmonics.eta_n if harmonics else [0.0] * o.n_harmonics,
+        s_hyst_j=harmonics.s_hyst_j if harmonics else [0.0] * o.n_harmonics,
+        harmonics=harmonics,
+        nse=nse_value,
+    )
+    return AnalysisResult(summary, freq, H, hd, hp, hr)

@@ -1,0 +1,201 @@
+"""The main job (``slipdamp reproduce``): the paper's results in one command.
+
+1. the pristine beam's modes (paper Fig. 6) and its sweep FRF against them (Fig. 7);
+2. the four studies of the paper (cof, pattern, position, size) and the
+   elastic-slip study, all cases in one pool of workers (local processes, or
+   a Dask cluster), each distinct case computed once in DIR/cases/<hash>/;
+3. per study: comparison, tables and overlays in DIR/studies/<name>/;
+4. DIR/report.html: every figure and table, the model pictures, our Table 1,
+   the paper's findings beside ours, wall times, configs and versions.
+
+``quick`` runs the same pipeline on coarse meshes and a 0.1-s sweep
+(studies/builtin.py). A finished case is reused by a later invocation, so an
+interrupted reproduction resumes with the same command.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from dataclasses import asdict
+from pathlib import Path
+
+from ..figures.schematic import plot_model
+from ..io import write_json
+from ..model import build_model
+from ..modes.report import modal_analysis
+from ..provenance import git_commit
+from ..report import CaseInfo, ReportContext, Verification, write_report
+from ..studies.builtin import ORDER, builtin_study
+from ..studies.compare import Comparison
+from ..studies.findings import all_findings, table_1
+from ..studies.spec import CaseSpec, Study, study_from_dict
+from .modes import write_modes
+from .study import CaseStatus, finish_study, run_study
+
+#: what the report says of the parameters the paper does not give
+NOTES = (
+    "Where the paper does not give a dimension or a contact parameter, slipdamp uses "
+    "its documented defaults (docs/model.md, docs/contact.md): elastic slip 10 nm instead "
+    "of the paper's 0.005 x element length, which never slips at 1 N."
+)
+
+
+def reproduce(
+    out: Path,
+    quick: bool = False,
+    solver: str = "reduced",
+    workers: int | None = None,
+    scheduler: str | None = None,
+    progress: bool = True,
+    studies: tuple[str, ...] = ORDER,
+) -> dict:
+    """Run the main job into ``out``; return the index written to DIR/reproduce.json."""
+    t0 = time.perf_counter()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    specs = {
+        n: study_from_dict(builtin_study(n, quick=quick, solver=solver), name=n) for n in studies
+    }
+    statuses = _run_cases(out, specs, workers, scheduler, progress)
+    comps, fig_dirs = _finish_studies(out, specs, statuses)
+    ctx = _context(out, specs, statuses, comps, fig_dirs, quick, solver, time.perf_counter() - t0)
+    report = write_report(out, ctx)
+    index = {
+        "quick": quick,
+        "solver": solver,
+        "wall_time_s": time.perf_counter() - t0,
+        "report": str(report.relative_to(out)),
+        "studies": {n: f"studies/{n}/comparison.json" for n in comps},
+        "cases": {
+            s.label: {
+                "hash": s.hash,
+                "status": s.status,
+                "wall_time_s": s.wall_time_s,
+                "error": s.error,
+            }
+            for s in statuses.values()
+        },
+        "failed": [s.label for s in statuses.values() if s.status == "failed"],
+        "findings": [asdict(f) for f in ctx.findings],
+        "table_1": {fam: {k: asdict(v) for k, v in cols.items()}
+                    for fam, cols in ctx.table_1.items()},
+    }
+    write_json(out / "reproduce.json", index)
+    return index
+
+
+def _run_cases(out: Path, specs: dict[str, Study], workers, scheduler, progress):
+    """Every distinct case of every study once, in one pool."""
+    pool: dict[str, CaseSpec] = {}
+    for n, st in specs.items():
+        for c in st.all_cases():
+            pool.setdefault(
+                c.hash(), CaseSpec(f"{n}/{c.label}", c.base, c.overrides, c.base_config)
+            )
+    combined = Study("reproduce", "all cases", tuple(pool.values()), None)
+    return run_study(combined, out / "runs", workers, scheduler, progress, cases_root=out)
+
+
+def _finish_studies(out: Path, specs: dict[str, Study], statuses: dict[str, CaseStatus]):
+    """Per study: its study.json over the shared cases, its comparison and overlays."""
+    by_hash = {s.hash: s for s in statuses.values()}
+    comps: dict[str, Comparison] = {}
+    fig_dirs: dict[str, Path] = {}
+    for n, st in specs.items():
+        sdir = out / "studies" / n
+        sdir.mkdir(parents=True, exist_ok=True)
+        cases = []
+        for c in st.all_cases():
+            s = by_hash[c.hash()]
+            cases.append(
+                {
+                    "label": c.label,
+                    "hash": s.hash,
+                    "status": s.status,
+                    "wall_time_s": s.wall_time_s,
+                    "error": s.error,
+                }
+            )
+        write_json(
+            sdir / "study.json",
+            {
+                "cases_root": os.path.relpath(out, sdir),
+                "name": st.name,
+                "title": st.title,
+                "parameter": st.parameter,
+                "cases": cases,
+            },
+        )
+        comp = finish_study(sdir)
+        if comp is not None:
+            comps[n] = comp
+            fig_dirs[n] = sdir / "figures"
+    return comps, fig_dirs
+
+
+def _model_pictures(out: Path, specs: dict[str, Study]) -> dict[str, Path]:
+    models: dict[str, Path] = {}
+    mdir = out / "models"
+    mdir.mkdir(exist_ok=True)
+    for st in specs.values():
+        for c in st.all_cases():
+            name = c.base or "case"
+            if name in models:
+                continue
+            cfg = c.config()
+            path = mdir / f"{name}.png"
+            plot_model(cfg, build_model(cfg), path=path, name=name)
+            models[name] = path
+    return models
+
+
+def _verification(out: Path, specs: dict[str, Study]) -> Verification:
+    """The pristine reference's modes and the peaks of its sweep (paper Figs 6, 7)."""
+    ref_spec = next(st.pristine for st in specs.values() if st.pristine is not None)
+    modal = modal_analysis(ref_spec.config())
+    vdir = out / "verification"
+    write_modes(modal, vdir)
+    modes = {m["label"]: m["frequency_hz"] for m in modal.to_dict()["modes"]}
+    figures = [("Pristine mode shapes (paper Fig. 6)", vdir / "mode_shapes.png")]
+    peaks = {}
+    case = out / "cases" / ref_spec.hash()
+    if (case / "analysis.json").is_file():
+        peaks = json.loads((case / "analysis.json").read_text())["frf_peaks_hz"]
+        figures.append(("Pristine point FRF of the sweep (paper Fig. 7)",
+                        case / "figures" / "frf.png"))
+    return Verification(modes, peaks, [(c, p) for c, p in figures if p.is_file()])
+
+
+def _context(out, specs, statuses, comps, fig_dirs, quick, solver, wall) -> ReportContext:
+    """What the report needs: model pictures, verification, comparisons, findings, cases."""
+    cases = []
+    for s in statuses.values():
+        config = out / "cases" / s.hash / "config.toml"
+        toml = config.read_text() if config.is_file() else ""
+        cases.append(CaseInfo(s.label, s.hash, s.status, s.wall_time_s, toml))
+    n_done = sum(s.status in ("done", "skipped") for s in statuses.values())
+    line = (
+        f"{'Quick' if quick else 'Full'} reproduction, solver {solver}: "
+        f"{n_done} of {len(statuses)} "
+        f"distinct cases finished, {wall / 60:.1f} min for this invocation."
+    )
+    if quick:
+        line += (
+            " Quick mode: coarse meshes and a 0.1-s sweep (5-2000 Hz), so numbers are "
+            "not the paper's; run without --quick for the 2-s sweeps."
+        )
+    return ReportContext(
+        summary_line=line,
+        models=_model_pictures(out, specs),
+        verification=_verification(out, specs),
+        comparisons=comps,
+        study_fig_dirs=fig_dirs,
+        table_1=table_1(comps),
+        findings=all_findings(comps),
+        cases=cases,
+        notes=NOTES,
+        cpus=os.cpu_count(),
+        git_commit=git_commit(),
+    )

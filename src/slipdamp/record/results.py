@@ -1,0 +1,295 @@
+"""results.h5: the time record of a run, appended chunk by chunk (layout: schema.py).
+
+Every time dataset has time as its first axis, is chunked and resizable, and is
+extended after each chunk of samples.  The root attribute ``complete`` is
+set only when the run has ended; a resumed run first truncates every
+dataset to the sample count of its checkpoint, so the file never holds
+samples that the checkpointed state does not account for.  :func:`load`
+reads a record back as a :class:`Record` for the analysis, the figures and
+the exports.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import sys
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from ..config import Config, validate
+from ..errors import InputError, RecordWriteError
+from ..io import atomic_path
+from .schema import ENERGY, FORMAT_VERSION, PAIRS, RESULT, RESULTS, Chunk
+
+#: rows of one HDF5 chunk of a time dataset (at most, and at most 64 kB of values)
+CHUNK_ROWS = 4096
+CHUNK_VALUES = 65536
+
+
+def create(path: Path, attrs: dict, n_samples: int, pairs: dict[str, np.ndarray]) -> None:
+    """Create an empty results file with every time dataset at length 0.
+
+    ``pairs`` holds the arrays of the static datasets of schema.PAIRS by their
+    short names (lower, upper, area, position).
+    """
+    n_pairs = int(np.asarray(pairs["area"]).size)
+    with h5py.File(path, "w", libver="latest") as f:
+        for k, v in attrs.items():
+            f.attrs[k] = v
+        f.attrs["format_version"] = FORMAT_VERSION
+        f.attrs["complete"] = False
+        rows = max(1, min(CHUNK_ROWS, n_samples))
+        for d in RESULTS:
+            shape = d.shape({"time": 0, "pair": n_pairs})[1:]
+            width = int(np.prod(shape, dtype=int))
+            # a model without pairs has empty pair axes: HDF5 needs them resizable to chunk
+            maxshape = (None, *(None if s == 0 else s for s in shape))
+            chunks = (max(1, min(rows, CHUNK_VALUES // max(1, width))), *(max(1, s) for s in shape))
+            ds = f.create_dataset(
+                d.name, shape=(0, *shape), maxshape=maxshape, dtype=d.dtype, chunks=chunks
+            )
+            ds.attrs["unit"] = d.unit
+            ds.attrs["description"] = d.description
+        for d in PAIRS:
+            ds = f.create_dataset(d.name, data=pairs[d.name.split("/", 1)[1]])
+            ds.attrs["unit"] = d.unit
+            ds.attrs["description"] = d.description
+
+
+class Writer:
+    """Appends chunks to an open results file in SWMR mode.
+
+    In single-writer/multiple-reader mode HDF5 orders its metadata writes so
+    that the file stays readable if the writer is killed; the number of
+    samples on disk is the length of ``time`` after the last flush.
+    """
+
+    def __init__(self, path: Path, n_keep: int):
+        self.path = path
+        self.n = n_keep
+        self.failed = False
+        self.f = h5py.File(path, "r+", libver="latest")
+        self.f.swmr_mode = True
+        # handles held open: a dataset released mid-append would report a failed
+        # write only through h5py's destructor, not as an exception
+        self.ds = {d.name: self.f[d.name] for d in RESULTS}
+
+    def append(self, chunk: Chunk) -> int:
+        data = chunk.datasets()
+        n_new = self.n + chunk.n_samples
+        try:
+            for name, arr in data.items():
+                ds = self.ds[name]
+                ds.resize(n_new, axis=0)
+                ds[self.n : n_new] = arr
+            self.f.flush()
+        except (OSError, RuntimeError) as exc:
+            self.failed = True
+            # h5py reports every object it then fails to release; the error below says it all
+            sys.unraisablehook = lambda unraisable: None
+            raise RecordWriteError(
+                f"{self.path}: cannot write the record ({_reason(exc)}); the last checkpoint "
+                "is intact: free space and run the same command with --resume"
+            ) from None
+        self.n = n_new
+        return n_new
+
+    def close(self) -> None:
+        if self.f and not self.failed:  # HDF5 cannot close a file whose write failed
+            self.ds = {}
+            self.f.close()
+        self.f = None
+
+
+def _reason(exc: Exception) -> str:
+    """The operating system's reason inside an HDF5 error message (or the message)."""
+    m = re.search(r"error message = '([^']*)'", str(exc))
+    return m.group(1) if m else str(exc).splitlines()[0]
+
+
+def _is_timed(obj: h5py.Dataset) -> bool:
+    return bool(obj.maxshape) and obj.maxshape[0] is None
+
+
+def truncate(path: Path, n: int) -> None:
+    """Keep the first ``n`` samples of every time dataset (resume from a checkpoint at n).
+
+    A writer killed in SWMR mode leaves the file flagged as open for writing,
+    which HDF5 refuses to reopen for writing; a SWMR reader may still open it.
+    The file is therefore rebuilt: everything is copied, time datasets cut to
+    ``n`` rows, into a new file that atomically replaces the old one.
+    """
+    with h5py.File(path, "r", libver="latest", swmr=True) as src, atomic_path(path) as tmp:
+        with h5py.File(tmp, "w", libver="latest") as dst:
+            for k, v in src.attrs.items():
+                dst.attrs[k] = v
+            dst.attrs["complete"] = False
+
+            def copy(name, obj):
+                if isinstance(obj, h5py.Group):
+                    dst.require_group(name)
+                    return
+                timed = _is_timed(obj)
+                if timed and obj.shape[0] < n:
+                    raise OSError(f"{path}: {name} has {obj.shape[0]} samples, checkpoint {n}")
+                data = obj[:n] if timed else obj[()]
+                ds = dst.create_dataset(
+                    name, shape=data.shape, maxshape=obj.maxshape, chunks=obj.chunks,
+                    dtype=obj.dtype,
+                )
+                if data.size:
+                    ds[...] = data
+                for k, v in obj.attrs.items():
+                    ds.attrs[k] = v
+
+            src.visititems(copy)
+
+
+def mark_complete(path: Path, extra: dict) -> None:
+    with h5py.File(path, "r+") as f:
+        for k, v in extra.items():
+            f.attrs[k] = v
+        f.attrs["complete"] = True
+
+
+def attrs(path: Path) -> dict:
+    """The root attributes of a results file (readable while it is being written)."""
+    with h5py.File(path, "r", libver="latest", swmr=True) as f:
+        return dict(f.attrs)
+
+
+def is_complete(path: Path) -> bool:
+    try:
+        with h5py.File(path, "r", libver="latest", swmr=True) as f:
+            return bool(f.attrs.get("complete", False))
+    except OSError:
+        return False
+
+
+def read(path: Path, names: list[str] | None = None) -> dict[str, np.ndarray]:
+    """Datasets by name (every dataset of the file by default), read into memory."""
+    with h5py.File(path, "r", libver="latest", swmr=True) as f:
+        if names is None:
+            names = []
+            f.visit(lambda k: names.append(k) if isinstance(f[k], h5py.Dataset) else None)
+        return {k: f[k][()] for k in names}
+
+
+def energy_matrix(path: Path) -> np.ndarray:
+    """(n, 8) energies of a record, columns in the order of schema.ENERGY."""
+    d = read(path, [f"energy/{e}" for e in ENERGY])
+    return np.column_stack([d[f"energy/{e}"] for e in ENERGY])
+
+
+def solver_details(path: Path) -> dict:
+    """The ``solver_details`` the run stored when it completed ({} before)."""
+    return json.loads(attrs(path).get("solver_details", "{}"))
+
+
+#: the datasets a :class:`Record` holds, by attribute
+RECORD_FIELDS = {
+    "time": "time",
+    "force": "excitation/force",
+    "frequency": "excitation/frequency",
+    "displacement": "response/displacement",
+    "velocity": "response/velocity",
+    "strain": "energy/strain",
+    "friction": "energy/friction",
+    "stick_loss": "energy/stick_loss",
+    "slip": "contact/slip",
+    "friction_force": "contact/friction_force",
+    "pressure": "contact/pressure",
+    "dissipation": "contact/dissipation",
+    "state": "contact/state",
+    "state_counts": "contact/state_counts",
+    "position": "pairs/position",
+    "area": "pairs/area",
+}
+
+#: the shortest record the analysis accepts (samples)
+MIN_SAMPLES = 16
+
+
+@dataclass(frozen=True)
+class Record:
+    """A run's record as the analysis, figures and exports read it (SI units).
+
+    Units and shapes are those of schema.RESULT for the dataset each attribute
+    names (:data:`RECORD_FIELDS`): time (n,) s; force (n,) N; displacement,
+    velocity (n,) m, m/s; strain, friction, stick_loss (n,) J; slip,
+    friction_force (n, n_pairs, 2) m, N; pressure (n, n_pairs) Pa; dissipation
+    (n, n_pairs) J; state (n, n_pairs); state_counts (n, 3); position
+    (n_pairs, 3) m; area (n_pairs,) m^2.
+    """
+
+    cfg: Config
+    sample_rate: float  #: Hz
+    complete: bool
+    time: np.ndarray
+    force: np.ndarray
+    frequency: np.ndarray
+    displacement: np.ndarray
+    velocity: np.ndarray
+    strain: np.ndarray
+    friction: np.ndarray
+    stick_loss: np.ndarray
+    slip: np.ndarray
+    friction_force: np.ndarray
+    pressure: np.ndarray
+    dissipation: np.ndarray
+    state: np.ndarray
+    state_counts: np.ndarray
+    position: np.ndarray
+    area: np.ndarray
+
+    @property
+    def n_pairs(self) -> int:
+        return int(self.area.size)
+
+
+def load(run_dir: str | Path, min_samples: int = MIN_SAMPLES) -> Record:
+    """Read a run directory's results.h5 as a :class:`Record`.
+
+    A record that is not complete (a run still going, or killed) is read as
+    far as it goes.  Raises InputError (naming the file) for a missing or
+    unreadable record and one shorter than ``min_samples``.
+    """
+    path = Path(run_dir) / "results.h5"
+    if not path.is_file():
+        raise InputError(str(path), "no results.h5 (is this a run directory?)")
+    try:
+        with h5py.File(path, "r", libver="latest", swmr=True) as f:
+            toml = f.attrs["config_toml"]
+            fs = float(f.attrs["sample_rate_hz"])
+            complete = bool(f.attrs.get("complete", False))
+            n = f["time"].shape[0]
+            arrays = {
+                attr: f[name][:n] if _is_timed(f[name]) else f[name][()]
+                for attr, name in RECORD_FIELDS.items()
+            }
+    except (OSError, KeyError) as exc:
+        raise InputError(str(path), f"not a readable slipdamp record ({exc})") from None
+    if n < min_samples:
+        raise InputError(str(path), f"only {n} samples recorded, too short to analyse")
+    return Record(cfg=validate(tomllib.loads(toml)), sample_rate=fs, complete=complete, **arrays)
+
+
+__all__ = [
+    "RESULT",
+    "Record",
+    "Writer",
+    "attrs",
+    "create",
+    "energy_matrix",
+    "is_complete",
+    "load",
+    "mark_complete",
+    "read",
+    "solver_details",
+    "truncate",
+]

@@ -1,0 +1,1 @@
+"""The test suite's tiers (unit/, verification/, system/) share helpers.py from here."""
