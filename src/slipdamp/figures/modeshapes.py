@@ -137,6 +137,49 @@ def plot_mode_shapes(
     return fig
 
 
+def _oriented(u: np.ndarray) -> np.ndarray:
+    """The shape with its largest displacement component positive (rounded, so that
+    symmetric near-ties do not flip with solver noise)."""
+    a = np.abs(u)
+    big = np.unravel_index(np.argmax(np.round(a / max(a.max(), 1e-300), 6)), u.shape)
+    return -u if u[big] < 0 else u
+
+
+def _panel(ax, X, u, s, faces, outline, x_ticks, norm, cmap, L) -> None:
+    """One deformed mode in a 3D axes: undeformed outline, faces coloured by |u|."""
+    lo, hi = X.min(axis=0), X.max(axis=0)
+    mag = np.linalg.norm(u, axis=1)
+    mag = mag / mag.max() if mag.max() > 0 else mag
+    P = X + s * MM * u
+    ax.add_collection3d(Line3DCollection(outline, colors="0.72", linewidths=0.9, zorder=1))
+    ax.add_collection3d(
+        Poly3DCollection(
+            P[faces], facecolors=cmap(norm(mag[faces].mean(axis=1))),
+            edgecolors=(0, 0, 0, 0.25), linewidths=0.15, zorder=2,
+        )
+    )
+    pts = np.vstack([P, X])
+    plo, phi = pts.min(axis=0), pts.max(axis=0)
+    centre = 0.5 * (plo + phi)
+    # equal data aspect; short ranges are padded so the box is not a sliver
+    ranges = np.maximum(phi - plo, [0.0, 0.2 * L, 0.2 * L]) * 1.04
+    ax.set_xlim(centre[0] - ranges[0] / 2, centre[0] + ranges[0] / 2)
+    ax.set_ylim(centre[1] - ranges[1] / 2, centre[1] + ranges[1] / 2)
+    ax.set_zlim(centre[2] - ranges[2] / 2, centre[2] + ranges[2] / 2)
+    ax.set_box_aspect(tuple(ranges), zoom=ZOOM)
+    ax.view_init(elev=24, azim=-62)
+    ax.xaxis.set_major_locator(FixedLocator(x_ticks))
+    ax.yaxis.set_major_locator(FixedLocator([lo[1], hi[1]]))
+    ax.zaxis.set_major_locator(MaxNLocator(3, steps=[1, 2, 5, 10]))
+    for axis, name, pad in ((ax.xaxis, "x", 9), (ax.yaxis, "y", 4), (ax.zaxis, "z", 4)):
+        axis.set_label_text(f"{name} (mm)", fontsize=SMALL + 0.5)
+        axis.labelpad = pad
+    ax.tick_params(labelsize=SMALL - 0.5, pad=0)
+    # z on the left edge of the box, away from the y axis on the right
+    ax.zaxis.set_ticks_position("lower")
+    ax.zaxis.set_label_position("lower")
+
+
 def _draw(model: Model, result: ModalResult, labels: list[str], scale: float | None) -> Figure:
     mesh = model.mesh
     index = {lab: i for i, lab in enumerate(result.labels)}
@@ -155,7 +198,6 @@ def _draw(model: Model, result: ModalResult, labels: list[str], scale: float | N
     faces = boundary_faces(mesh)
     X = mesh.nodes * MM
     lo, hi = X.min(axis=0), X.max(axis=0)
-    L = float(hi[0] - lo[0])
     outline = _box_edges(lo, hi)
     x_ticks = MaxNLocator(3, steps=[1, 2, 2.5, 5, 10]).tick_values(lo[0], hi[0])
     x_ticks = x_ticks[(x_ticks >= lo[0] - 1e-9) & (x_ticks <= hi[0] + 1e-9)]
@@ -164,20 +206,8 @@ def _draw(model: Model, result: ModalResult, labels: list[str], scale: float | N
 
     for p, lab in enumerate(present):
         m = index[lab]
-        u = result.shapes[:, m].reshape(-1, 3)
-        # sign convention: the largest displacement component points +
-        # (rounded, so that symmetric near-ties do not flip with solver noise)
-        a = np.abs(u)
-        big = np.unravel_index(np.argmax(np.round(a / max(a.max(), 1e-300), 6)), u.shape)
-        if u[big] < 0:
-            u = -u
+        u = _oriented(result.shapes[:, m].reshape(-1, 3))
         s = auto_scale(mesh, u) if scale is None else float(scale)
-        mag = np.linalg.norm(u, axis=1)
-        mag = mag / mag.max() if mag.max() > 0 else mag
-        P = X + s * MM * u
-        verts = P[faces]
-        colours = cmap(norm(mag[faces].mean(axis=1)))
-
         r, c = divmod(p, ncols)
         rect = (
             0.02 + c * panel_w / WIDTH_IN,
@@ -186,45 +216,12 @@ def _draw(model: Model, result: ModalResult, labels: list[str], scale: float | N
             panel_h / fig_h,
         )
         ax = fig.add_axes(rect, projection="3d", computed_zorder=False)
-        ax.add_collection3d(Line3DCollection(outline, colors="0.72", linewidths=0.9, zorder=1))
-        ax.add_collection3d(
-            Poly3DCollection(
-                verts, facecolors=colours, edgecolors=(0, 0, 0, 0.25), linewidths=0.15, zorder=2
-            )
-        )
-
-        pts = np.vstack([P, X])
-        plo, phi = pts.min(axis=0), pts.max(axis=0)
-        centre = 0.5 * (plo + phi)
-        # equal data aspect; short ranges are padded so the box is not a sliver
-        ranges = np.maximum(phi - plo, [0.0, 0.2 * L, 0.2 * L]) * 1.04
-        ax.set_xlim(centre[0] - ranges[0] / 2, centre[0] + ranges[0] / 2)
-        ax.set_ylim(centre[1] - ranges[1] / 2, centre[1] + ranges[1] / 2)
-        ax.set_zlim(centre[2] - ranges[2] / 2, centre[2] + ranges[2] / 2)
-        ax.set_box_aspect(tuple(ranges), zoom=ZOOM)
-        ax.view_init(elev=24, azim=-62)
-        ax.xaxis.set_major_locator(FixedLocator(x_ticks))
-        ax.yaxis.set_major_locator(FixedLocator([lo[1], hi[1]]))
-        ax.zaxis.set_major_locator(MaxNLocator(3, steps=[1, 2, 5, 10]))
-        for axis, name, pad in ((ax.xaxis, "x", 9), (ax.yaxis, "y", 4), (ax.zaxis, "z", 4)):
-            axis.set_label_text(f"{name} (mm)", fontsize=SMALL + 0.5)
-            axis.labelpad = pad
-        ax.tick_params(labelsize=SMALL - 0.5, pad=0)
-        # z on the left edge of the box, away from the y axis on the right
-        ax.zaxis.set_ticks_position("lower")
-        ax.zaxis.set_label_position("lower")
+        _panel(ax, X, u, s, faces, outline, x_ticks, norm, cmap, float(hi[0] - lo[0]))
         ax.set_title(mode_title(lab, float(result.frequencies_hz[m])), fontsize=11, y=0.9, pad=8)
         umax_mm = s * MM * float(np.linalg.norm(u, axis=1).max())
-        ax.text2D(
-            0.5,
-            0.875,
-            f"max drawn displacement {umax_mm:.0f} mm",
-            transform=ax.transAxes,
-            ha="center",
-            va="top",
-            fontsize=SMALL - 0.5,
-            color="0.3",
-        )
+        ax.text2D(0.5, 0.875, f"max drawn displacement {umax_mm:.0f} mm",
+                  transform=ax.transAxes, ha="center", va="top", fontsize=SMALL - 0.5,
+                  color="0.3")
 
     cax = fig.add_axes((0.3, (0.42 + (0.2 if missing else 0.0)) / fig_h, 0.4, 0.1 / fig_h))
     cb = fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), cax=cax, orientation="horizontal")
@@ -233,14 +230,8 @@ def _draw(model: Model, result: ModalResult, labels: list[str], scale: float | N
     how = "deformation scaled per panel" if scale is None else f"deformation × {scale:.3g}"
     fig.suptitle(f"Mode shapes ({result.limit} interface), {how}", y=1 - 0.12 / fig_h, va="top")
     if missing:
-        fig.text(
-            0.02,
-            0.05 / fig_h,
-            "not in the result, skipped: " + ", ".join(missing),
-            fontsize=SMALL,
-            color="0.3",
-            va="bottom",
-        )
+        fig.text(0.02, 0.05 / fig_h, "not in the result, skipped: " + ", ".join(missing),
+                 fontsize=SMALL, color="0.3", va="bottom")
     if not present:
         fig.text(0.5, 0.5, "none of the requested modes is in the result", ha="center")
     return fig

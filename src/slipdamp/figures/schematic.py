@@ -20,6 +20,7 @@ face and rectangle), ``"requested-debond"``, ``"debond-side"``, ``"clamp"``,
 from __future__ import annotations
 
 import os
+from dataclasses import dataclass
 
 import numpy as np
 from matplotlib.collections import LineCollection
@@ -29,11 +30,11 @@ from matplotlib.patches import Patch, Rectangle
 
 from ..config.schema import Config
 from ..model import DebondReport, Model, build_model
+from ..model.debond import rectangle_faces
 from ..model.mesh import LayeredMesh
 from .style import SMALL, WIDTH_IN, save_figure, style
 
 MM = 1e3
-_TOL = 1e-9
 
 LAYER_COLOURS = ("#c6dbef", "#fdd9b5", "#c7e9c0", "#dadaeb", "#fcc5c0")
 DEBOND_COLOUR = "#b2182b"
@@ -48,18 +49,9 @@ _ARROW = 0.38  # length of the load arrow
 
 
 def realised_faces(mesh: LayeredMesh, report: DebondReport) -> np.ndarray:
-    """(nx, ny) bool mask of the interface faces debonded by one rectangle.
-
-    A face is debonded when its centroid lies inside (or on the edge of) the
-    rectangle, as in :func:`slipdamp.model.debond.debond`.
-    """
-    x, y = mesh.x, mesh.y
-    xc, yc = 0.5 * (x[:-1] + x[1:]), 0.5 * (y[:-1] + y[1:])
-    (x0, x1), (y0, y1) = report.x_m, report.y_m
-    tx, ty = _TOL * x[-1], _TOL * y[-1]
-    in_x = (xc >= x0 - tx) & (xc <= x1 + tx)
-    in_y = (yc >= y0 - ty) & (yc <= y1 + ty)
-    return np.outer(in_x, in_y)
+    """(nx, ny) bool mask of the interface faces debonded by one rectangle: the rule of
+    :func:`slipdamp.model.debond.rectangle_faces`, which the model is built with."""
+    return rectangle_faces(mesh, report.x_m, report.y_m)
 
 
 def _nice_factor(v: float) -> int:
@@ -227,156 +219,233 @@ def plot_model(
     return fig
 
 
-def _draw(cfg: Config, model: Model, name: str | None) -> Figure:
+@dataclass(frozen=True)
+class _Geometry:
+    """What the views draw, in mm, and the scales of the layout (inches per mm)."""
+
+    x: np.ndarray
+    y: np.ndarray
+    z: np.ndarray
+    L: float
+    W: float
+    H: float
+    z_layers: np.ndarray
+    reports: list
+    masks: list
+    load_p: np.ndarray
+    d: np.ndarray
+    s: float  #: inch per mm along x
+    xlo: float
+    xhi: float
+    e_plan: int  #: width exaggeration of the plan views
+    e_side: int  #: thickness exaggeration of the side view
+
+    @property
+    def n_layers(self) -> int:
+        return len(self.z_layers) - 1
+
+    @property
+    def per_in(self) -> float:
+        """mm per inch along y in a plan view."""
+        return 1.0 / (self.s * self.e_plan)
+
+    @property
+    def per_in_s(self) -> float:
+        """mm per inch along z in the side view."""
+        return 1.0 / (self.s * self.e_side)
+
+    @property
+    def wall(self) -> float:
+        return 0.035 * self.L
+
+    @property
+    def below(self) -> float:
+        """Room below the side view for a downward load arrow and its label (inches)."""
+        return 0.0 if self.d[2] >= 0 else _ARROW + 0.3
+
+
+def _geometry(model: Model) -> _Geometry:
     mesh = model.mesh
     x, y, z = mesh.x * MM, mesh.y * MM, mesh.z * MM
     L, W, H = float(x[-1]), float(y[-1]), float(z[-1])
     z_layers = np.concatenate([[0.0], z[mesh.interface_k], [H]])
-    n_layers = len(z_layers) - 1
     reports = list(model.debonds)
-    masks = [realised_faces(mesh, r) for r in reports]
-    interfaces = sorted({r.interface for r in reports})
-
-    load_p = model.mesh.nodes[model.load_node] * MM
-    d = np.asarray(model.load_direction, dtype=float)
-
-    # -- layout: fixed figure width, every axes height from its data range --
     ax_w = WIDTH_IN - _LEFT - _RIGHT
     xlo, xhi = -0.065 * L, 1.115 * L
-    s = ax_w / (xhi - xlo)  # inch per mm along x
+    s = ax_w / (xhi - xlo)
     # plan: true scale unless the width or a debond edge would be too narrow to read
     y_feats = np.unique(np.round([0.0, W] + [v * MM for r in reports for v in r.y_m], 9))
     min_gap = float(np.diff(y_feats).min())
-    e_plan = max(_nice_factor(0.1 * L / W), _nice_ceil(0.15 / (s * min_gap)))
     thinnest = float(np.diff(z_layers).min())
-    e_side = max(_nice_factor(0.15 * L / H), _nice_ceil(0.17 / (s * thinnest)))
+    return _Geometry(
+        x=x, y=y, z=z, L=L, W=W, H=H, z_layers=z_layers, reports=reports,
+        masks=[realised_faces(mesh, r) for r in reports],
+        load_p=model.mesh.nodes[model.load_node] * MM,
+        d=np.asarray(model.load_direction, dtype=float),
+        s=s, xlo=xlo, xhi=xhi,
+        e_plan=max(_nice_factor(0.1 * L / W), _nice_ceil(0.15 / (s * min_gap))),
+        e_side=max(_nice_factor(0.15 * L / H), _nice_ceil(0.17 / (s * thinnest))),
+    )
 
-    plans = interfaces if interfaces else [None]
+
+def _layout(g: _Geometry):
+    """The figure and its axes: one plan view per debonded interface, the side view.
+
+    Fixed figure width, every axes height from its data range.  Returns (fig,
+    [(axes, interface, y range)] of the plan views, (axes, z range) of the side view).
+    """
+    ax_w = WIDTH_IN - _LEFT - _RIGHT
+    interfaces = sorted({r.interface for r in g.reports})
     plan_specs = []
-    for iface in plans:
-        n_rects = sum(r.interface == iface for r in reports)
-        per_in = 1.0 / (s * e_plan)  # mm per inch along y
-        ylo_p = -(max(n_rects, 0) * _ROW + 0.08) * per_in
-        yhi_p = W + 0.25 * per_in
-        plan_specs.append((iface, ylo_p, yhi_p, (yhi_p - ylo_p) / per_in))
-    per_in_s = 1.0 / (s * e_side)
-    up = d[2] >= 0
-    below = 0.0 if up else _ARROW + 0.3  # room for a downward load arrow and its label
-    ylo_s = -(_ROW + 0.12 + below) * per_in_s
-    yhi_s = H + ((_ARROW + 0.3) if up else 0.15) * per_in_s
-    side_h = (yhi_s - ylo_s) / per_in_s
-
-    n_foot = 2 * len(reports) + 1 if reports else 2
-    top = 0.62 + (0.3 if reports else 0.0)
+    for iface in interfaces if interfaces else [None]:
+        n_rects = sum(r.interface == iface for r in g.reports)
+        ylo_p = -(max(n_rects, 0) * _ROW + 0.08) * g.per_in
+        yhi_p = g.W + 0.25 * g.per_in
+        plan_specs.append((iface, ylo_p, yhi_p, (yhi_p - ylo_p) / g.per_in))
+    up = g.d[2] >= 0
+    ylo_s = -(_ROW + 0.12 + g.below) * g.per_in_s
+    yhi_s = g.H + ((_ARROW + 0.3) if up else 0.15) * g.per_in_s
+    side_h = (yhi_s - ylo_s) / g.per_in_s
+    top = _top(g)
     heights = [top] + [_TITLE + h + _XLABEL for *_, h in plan_specs] + [_TITLE + side_h + _XLABEL]
-    foot = 0.2 * n_foot + 0.15
-    fig_h = sum(heights) + foot
+    fig_h = sum(heights) + _foot(g)
     fig = Figure(figsize=(WIDTH_IN, fig_h))
-
     cursor = fig_h - top
-    axes = []
-    for *_, h in plan_specs:
+    plans = []
+    for iface, ylo_p, yhi_p, h in plan_specs:
         cursor -= _TITLE + h
-        axes.append(fig.add_axes((_LEFT / WIDTH_IN, cursor / fig_h, ax_w / WIDTH_IN, h / fig_h)))
+        ax = fig.add_axes((_LEFT / WIDTH_IN, cursor / fig_h, ax_w / WIDTH_IN, h / fig_h))
+        plans.append((ax, iface, (ylo_p, yhi_p)))
         cursor -= _XLABEL
     cursor -= _TITLE + side_h
     ax_s = fig.add_axes((_LEFT / WIDTH_IN, cursor / fig_h, ax_w / WIDTH_IN, side_h / fig_h))
+    return fig, plans, (ax_s, (ylo_s, yhi_s))
 
-    wall = 0.035 * L
-    # ------------------------------------------------------------- plan views
-    for ax, (iface, ylo_p, yhi_p, _) in zip(axes, plan_specs, strict=True):
-        per_in = 1.0 / (s * e_plan)
-        ax.set_xlim(xlo, xhi)
-        ax.set_ylim(ylo_p, yhi_p)
-        ax.add_patch(Rectangle((0, 0), L, W, facecolor="#f4f4f4", edgecolor="none", zorder=0))
-        segs = [[(xi, 0), (xi, W)] for xi in x[1:-1]] + [[(0, yj), (L, yj)] for yj in y[1:-1]]
-        ax.add_collection(LineCollection(segs, colors=GRID_COLOUR, linewidths=0.35, zorder=1))
-        ax.add_patch(Rectangle((0, 0), L, W, fill=False, edgecolor="black", lw=1.0, zorder=5))
-        _clamp(ax, -0.07 * per_in, W + 0.07 * per_in, wall)
 
-        yticks = {0.0, W}
-        row = 0
-        for r, mask in zip(reports, masks, strict=True):
-            if r.interface != iface:
-                continue
-            for i, j in zip(*np.nonzero(mask), strict=True):
-                ax.add_patch(
-                    Rectangle(
-                        (x[i], y[j]),
-                        x[i + 1] - x[i],
-                        y[j + 1] - y[j],
-                        facecolor=DEBOND_FILL,
-                        edgecolor=DEBOND_COLOUR,
-                        hatch="////",
-                        lw=0.0,
-                        zorder=2,
-                        gid="realised-debond-face",
-                    )
-                )
-            (x0, x1), (y0, y1) = (v * MM for v in r.x_m), (v * MM for v in r.y_m)
+def _top(g: _Geometry) -> float:
+    """Height of the title and legend band (inches)."""
+    return 0.62 + (0.3 if g.reports else 0.0)
+
+
+def _foot(g: _Geometry) -> float:
+    """Height of the notes under the views (inches)."""
+    n_foot = 2 * len(g.reports) + 1 if g.reports else 2
+    return 0.2 * n_foot + 0.15
+
+
+def _draw(cfg: Config, model: Model, name: str | None) -> Figure:
+    g = _geometry(model)
+    fig, plans, (ax_s, (ylo_s, yhi_s)) = _layout(g)
+    for ax, iface, (ylo_p, yhi_p) in plans:
+        _plan_view(ax, g, iface, ylo_p, yhi_p)
+    _side_view(ax_s, g, ylo_s, yhi_s)
+    _title_and_notes(fig, g, model, name)
+    return fig
+
+
+def _plan_view(ax, g: _Geometry, iface: int | None, ylo_p: float, yhi_p: float) -> None:
+    """Plan view (x-y) of one interface: grid, realised faces, requested rectangles,
+    dimensions, the load point."""
+    x, y, L, W, per_in, wall = g.x, g.y, g.L, g.W, g.per_in, g.wall
+    reports, masks, d, load_p, s = g.reports, g.masks, g.d, g.load_p, g.s
+    z_layers, e_plan, xlo, xhi = g.z_layers, g.e_plan, g.xlo, g.xhi
+    ax.set_xlim(xlo, xhi)
+    ax.set_ylim(ylo_p, yhi_p)
+    ax.add_patch(Rectangle((0, 0), L, W, facecolor="#f4f4f4", edgecolor="none", zorder=0))
+    segs = [[(xi, 0), (xi, W)] for xi in x[1:-1]] + [[(0, yj), (L, yj)] for yj in y[1:-1]]
+    ax.add_collection(LineCollection(segs, colors=GRID_COLOUR, linewidths=0.35, zorder=1))
+    ax.add_patch(Rectangle((0, 0), L, W, fill=False, edgecolor="black", lw=1.0, zorder=5))
+    _clamp(ax, -0.07 * per_in, W + 0.07 * per_in, wall)
+
+    yticks = {0.0, W}
+    row = 0
+    for r, mask in zip(reports, masks, strict=True):
+        if r.interface != iface:
+            continue
+        for i, j in zip(*np.nonzero(mask), strict=True):
             ax.add_patch(
                 Rectangle(
-                    (x0, y0),
-                    x1 - x0,
-                    y1 - y0,
-                    fill=False,
+                    (x[i], y[j]),
+                    x[i + 1] - x[i],
+                    y[j + 1] - y[j],
+                    facecolor=DEBOND_FILL,
                     edgecolor=DEBOND_COLOUR,
-                    lw=1.5,
-                    ls=(0, (4, 2)),
-                    zorder=6,
-                    gid="requested-debond",
+                    hatch="////",
+                    lw=0.0,
+                    zorder=2,
+                    gid="realised-debond-face",
                 )
             )
-            # debond start / length along x, below the beam
-            yd = -(row + 0.55) * _ROW * per_in - 0.02 * per_in
-            if x0 > 1e-9 * L:
-                _dim(ax, (0, yd), (x0, yd), _fmt(x0), vertical=False, ext=(None, 0.0))
-            _dim(
-                ax,
-                (x0, yd),
-                (x1, yd),
-                _fmt(x1 - x0),
-                vertical=False,
-                ext=(0.0 if x0 > 1e-9 * L else None, 0.0),
+        (x0, x1), (y0, y1) = (v * MM for v in r.x_m), (v * MM for v in r.y_m)
+        ax.add_patch(
+            Rectangle(
+                (x0, y0),
+                x1 - x0,
+                y1 - y0,
+                fill=False,
+                edgecolor=DEBOND_COLOUR,
+                lw=1.5,
+                ls=(0, (4, 2)),
+                zorder=6,
+                gid="requested-debond",
             )
-            if x1 < L * (1 - 1e-9):
-                _dim(ax, (x1, yd), (L, yd), _fmt(L - x1), vertical=False, ext=(None, 0.0))
-            row += 1
-            if y0 > 1e-9 * W or y1 < W * (1 - 1e-9):
-                yticks |= {y0, y1}
-        # width on the right
-        xw = L + 0.03 * L
+        )
+        # debond start / length along x, below the beam
+        yd = -(row + 0.55) * _ROW * per_in - 0.02 * per_in
+        if x0 > 1e-9 * L:
+            _dim(ax, (0, yd), (x0, yd), _fmt(x0), vertical=False, ext=(None, 0.0))
         _dim(
-            ax, (xw, 0), (xw, W), f"W = {_fmt(W)}", vertical=True, ext=(L, L), text_offset_pt=(3, 0)
-        )
-        # load point seen from +z: z is out of the page
-        sym = None if abs(d[2]) < 1e-3 else ("dot" if d[2] > 0 else "cross")
-        _load_arrow(
             ax,
-            (load_p[0], load_p[1]),
-            (d[0], d[1]),
-            (0, L, 0, W),
-            (1.0 / s, per_in),
-            sym,
-            label_side="left",
+            (x0, yd),
+            (x1, yd),
+            _fmt(x1 - x0),
+            vertical=False,
+            ext=(0.0 if x0 > 1e-9 * L else None, 0.0),
         )
-        ax.set_yticks(sorted(yticks))
-        ax.set_yticklabels([_fmt(v) for v in sorted(yticks)])
-        ax.set_xlabel("x (mm)")
-        ax.set_ylabel("y (mm)")
-        if iface is None:
-            title = "Plan view (x–y): no debonded interface"
-        else:
-            zi = z_layers[iface]
-            title = (
-                f"Plan view (x–y) of interface {iface} (z = {_fmt(zi)} mm, "
-                f"between layers {iface} and {iface + 1})"
-            )
-        if e_plan > 1:
-            title += f", width exaggerated ×{e_plan}"
-        ax.set_title(title, loc="left")
-    # -------------------------------------------------------------- side view
-    ax = ax_s
+        if x1 < L * (1 - 1e-9):
+            _dim(ax, (x1, yd), (L, yd), _fmt(L - x1), vertical=False, ext=(None, 0.0))
+        row += 1
+        if y0 > 1e-9 * W or y1 < W * (1 - 1e-9):
+            yticks |= {y0, y1}
+    # width on the right
+    xw = L + 0.03 * L
+    _dim(
+        ax, (xw, 0), (xw, W), f"W = {_fmt(W)}", vertical=True, ext=(L, L), text_offset_pt=(3, 0)
+    )
+    # load point seen from +z: z is out of the page
+    sym = None if abs(d[2]) < 1e-3 else ("dot" if d[2] > 0 else "cross")
+    _load_arrow(
+        ax,
+        (load_p[0], load_p[1]),
+        (d[0], d[1]),
+        (0, L, 0, W),
+        (1.0 / s, per_in),
+        sym,
+        label_side="left",
+    )
+    ax.set_yticks(sorted(yticks))
+    ax.set_yticklabels([_fmt(v) for v in sorted(yticks)])
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+    if iface is None:
+        title = "Plan view (x–y): no debonded interface"
+    else:
+        zi = z_layers[iface]
+        title = (
+            f"Plan view (x–y) of interface {iface} (z = {_fmt(zi)} mm, "
+            f"between layers {iface} and {iface + 1})"
+        )
+    if e_plan > 1:
+        title += f", width exaggerated ×{e_plan}"
+    ax.set_title(title, loc="left")
+
+
+def _side_view(ax, g: _Geometry, ylo_s: float, yhi_s: float) -> None:
+    """Side view (x-z): layers, debonds on their interfaces, clamp, thicknesses, load."""
+    x, L, H, wall, per_in_s = g.x, g.L, g.H, g.wall, g.per_in_s
+    reports, masks, d, load_p, s = g.reports, g.masks, g.d, g.load_p, g.s
+    z_layers, n_layers, e_side, xlo, xhi, below = (g.z_layers, g.n_layers, g.e_side, g.xlo,
+                                                    g.xhi, g.below)
     ax.set_xlim(xlo, xhi)
     ax.set_ylim(ylo_s, yhi_s)
     for k in range(n_layers):
@@ -456,7 +525,14 @@ def _draw(cfg: Config, model: Model, name: str | None) -> Figure:
     if e_side > 1:
         title += f", thickness exaggerated ×{e_side}"
     ax.set_title(title, loc="left")
-    # ------------------------------------------------------------ title, notes
+
+
+def _title_and_notes(fig: Figure, g: _Geometry, model: Model, name: str | None) -> None:
+    """Title (beam, layers, mesh, load), legend and the debond notes under the views."""
+    mesh = model.mesh
+    L, W, z_layers, n_layers, d, load_p = g.L, g.W, g.z_layers, g.n_layers, g.d, g.load_p
+    reports, masks = g.reports, g.masks
+    fig_h = fig.get_figheight()
     nx, ny, nz = mesh.shape
     layers = " + ".join(_fmt(t) for t in np.diff(z_layers))
     head = f"{name}: " if name else ""
@@ -524,4 +600,3 @@ def _draw(cfg: Config, model: Model, name: str | None) -> Figure:
         fontsize=SMALL + 0.5,
         linespacing=1.5,
     )
-    return fig

@@ -1,6 +1,6 @@
 """Debonded regions: duplicated interface nodes and node-to-node contact pairs.
 
-Rule (DESIGN.md section 3, docs/model.md):
+Rule (docs/model.md):
 
 1. An interface face (the in-plane cell between grid lines i, i+1 and j, j+1
    on interface plane k) is *debonded* when its centroid lies inside (or on
@@ -76,6 +76,66 @@ def _inside(v, lo, hi, scale):
     return (v >= lo - _TOL * scale) & (v <= hi + _TOL * scale)
 
 
+def rectangle_faces(mesh: LayeredMesh, x: tuple[float, float], y: tuple[float, float]):
+    """(nx, ny) bool: the interface faces whose centroid lies in the rectangle x by y (m).
+
+    Rule 1 of the module docstring: a face lies in the rectangle when its
+    centroid does, or lies on its edge (within 1e-9 of the beam's size).
+    """
+    x_, y_ = mesh.x, mesh.y
+    xc = 0.5 * (x_[:-1] + x_[1:])
+    yc = 0.5 * (y_[:-1] + y_[1:])
+    return np.outer(_inside(xc, x[0], x[1], x_[-1]), _inside(yc, y[0], y[1], y_[-1]))
+
+
+def _duplicated(mask: np.ndarray, face_area: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Grid nodes (nx + 1, ny + 1) all of whose adjacent faces are debonded (rule 2, the
+    clamped face x = 0 excepted), and every node's tributary area (quarter faces, m^2)."""
+    nx, ny = mask.shape
+    padded = np.ones((nx + 2, ny + 2), dtype=bool)
+    padded[1:-1, 1:-1] = mask
+    has_face = np.zeros((nx + 2, ny + 2), dtype=bool)
+    has_face[1:-1, 1:-1] = True
+    padded_area = np.zeros((nx + 2, ny + 2))
+    padded_area[1:-1, 1:-1] = face_area
+    all_debonded = np.ones((nx + 1, ny + 1), dtype=bool)
+    any_face = np.zeros((nx + 1, ny + 1), dtype=bool)
+    trib = np.zeros((nx + 1, ny + 1))
+    for di in (0, 1):
+        for dj in (0, 1):
+            sl = (slice(di, di + nx + 1), slice(dj, dj + ny + 1))
+            all_debonded &= padded[sl]
+            any_face |= has_face[sl]
+            trib += 0.25 * padded_area[sl]
+    dup = all_debonded & any_face
+    dup[0, :] = False  # clamped face: both copies would be fixed
+    return dup, trib
+
+
+def _report(mesh, rect, dup, face_area) -> DebondReport:
+    """Requested versus realised area of one rectangle (a pair shared by abutting
+    rectangles is counted once in each, with only the quarter-faces that lie in that
+    rectangle, so areas add up)."""
+    iface, (x0, x1), (y0, y1) = rect
+    nx, ny, _ = mesh.shape
+    faces = rectangle_faces(mesh, (x0, x1), (y0, y1))
+    corners = dup[:-1, :-1].astype(int) + dup[1:, :-1] + dup[:-1, 1:] + dup[1:, 1:]
+    touch = np.zeros((nx + 1, ny + 1), dtype=bool)
+    for di in (0, 1):
+        for dj in (0, 1):
+            touch[di : di + nx, dj : dj + ny] |= faces
+    return DebondReport(
+        interface=iface,
+        x_m=(x0, x1),
+        y_m=(y0, y1),
+        requested_area=(x1 - x0) * (y1 - y0),
+        realised_area=float(face_area[faces].sum()),
+        n_faces=int(faces.sum()),
+        n_pairs=int((touch & dup).sum()),
+        pair_area=float((face_area * corners / 4.0)[faces].sum()),
+    )
+
+
 def debond(
     mesh: LayeredMesh, rectangles: list[tuple[int, tuple[float, float], tuple[float, float]]]
 ) -> tuple[LayeredMesh, ContactPairs, list[DebondReport]]:
@@ -85,68 +145,34 @@ def debond(
     per rectangle.
     """
     nx, ny, _ = mesh.shape
-    x, y = mesh.x, mesh.y
-    L, W = x[-1], y[-1]
-    xc = 0.5 * (x[:-1] + x[1:])
-    yc = 0.5 * (y[:-1] + y[1:])
-    face_area = np.outer(np.diff(x), np.diff(y))  # (nx, ny)
-
+    face_area = np.outer(np.diff(mesh.x), np.diff(mesh.y))  # (nx, ny)
     nodes = [mesh.nodes]
     elements = mesh.elements.copy()
     n_next = mesh.n_nodes
     pairs = {"lower": [], "upper": [], "area": [], "interface": []}
-    reports = []
-
-    interfaces = sorted({r[0] for r in rectangles})
-    face_masks = {}
     dup_masks = {}
-    for iface in interfaces:
+    for iface in sorted({r[0] for r in rectangles}):
         mask = np.zeros((nx, ny), dtype=bool)
-        for r_iface, (x0, x1), (y0, y1) in rectangles:
-            if r_iface != iface:
-                continue
-            mask |= np.outer(_inside(xc, x0, x1, L), _inside(yc, y0, y1, W))
-        face_masks[iface] = mask
-
-        # node (i, j) is duplicated if all its existing adjacent faces are debonded
-        padded = np.ones((nx + 2, ny + 2), dtype=bool)
-        padded[1:-1, 1:-1] = mask
-        has_face = np.zeros((nx + 2, ny + 2), dtype=bool)
-        has_face[1:-1, 1:-1] = True
-        all_debonded = np.ones((nx + 1, ny + 1), dtype=bool)
-        any_face = np.zeros((nx + 1, ny + 1), dtype=bool)
-        trib = np.zeros((nx + 1, ny + 1))
-        padded_area = np.zeros((nx + 2, ny + 2))
-        padded_area[1:-1, 1:-1] = face_area
-        for di in (0, 1):
-            for dj in (0, 1):
-                sl = (slice(di, di + nx + 1), slice(dj, dj + ny + 1))
-                all_debonded &= padded[sl]
-                any_face |= has_face[sl]
-                trib += 0.25 * padded_area[sl]
-        dup = all_debonded & any_face
-        dup[0, :] = False  # clamped face: both copies would be fixed
+        for r_iface, x, y in rectangles:
+            if r_iface == iface:
+                mask |= rectangle_faces(mesh, x, y)
+        dup, trib = _duplicated(mask, face_area)
         dup_masks[iface] = dup
         ii, jj = np.nonzero(dup)
-        k = mesh.interface_k[iface - 1]
-        lower = mesh.grid_node(ii, jj, k)
+        lower = mesh.grid_node(ii, jj, mesh.interface_k[iface - 1])
         upper = n_next + np.arange(lower.size)
         n_next += lower.size
         nodes.append(mesh.nodes[lower])
-
-        # move the bottom-face nodes of elements in the layer above to the copies
+        # rule 3: the bottom-face nodes of the elements in the layer above go to the copies
         remap = np.arange(n_next)
         remap[lower] = upper
         above = mesh.element_layer == iface  # layer index iface (0-based) sits on interface iface
-        bottom = elements[above, :4]
-        elements[np.ix_(above, np.arange(4))] = remap[bottom]
-
+        elements[np.ix_(above, np.arange(4))] = remap[elements[above, :4]]
         pairs["lower"].append(lower)
         pairs["upper"].append(upper)
         pairs["area"].append(trib[ii, jj])
         pairs["interface"].append(np.full(lower.size, iface))
 
-    all_nodes = np.vstack(nodes)
     if pairs["lower"]:
         lower = np.concatenate(pairs["lower"])
         cp = ContactPairs(
@@ -158,33 +184,9 @@ def debond(
         )
     else:
         cp = ContactPairs.empty()
-
-    # per rectangle: its faces, and the pairs and tributary area on those faces
-    # (a pair shared by abutting rectangles is counted once in each, with only
-    # the quarter-faces that lie in that rectangle, so areas add up)
-    for r_iface, (x0, x1), (y0, y1) in rectangles:
-        faces = np.outer(_inside(xc, x0, x1, L), _inside(yc, y0, y1, W))
-        dup = dup_masks[r_iface]
-        corners = (dup[:-1, :-1].astype(int) + dup[1:, :-1] + dup[:-1, 1:] + dup[1:, 1:])
-        touch = np.zeros((nx + 1, ny + 1), dtype=bool)
-        for di in (0, 1):
-            for dj in (0, 1):
-                touch[di : di + nx, dj : dj + ny] |= faces
-        reports.append(
-            DebondReport(
-                interface=r_iface,
-                x_m=(x0, x1),
-                y_m=(y0, y1),
-                requested_area=(x1 - x0) * (y1 - y0),
-                realised_area=float(face_area[faces].sum()),
-                n_faces=int(faces.sum()),
-                n_pairs=int((touch & dup).sum()),
-                pair_area=float((face_area * corners / 4.0)[faces].sum()),
-            )
-        )
-
+    reports = [_report(mesh, r, dup_masks[r[0]], face_area) for r in rectangles]
     new_mesh = LayeredMesh(
-        nodes=all_nodes,
+        nodes=np.vstack(nodes),
         elements=elements,
         element_layer=mesh.element_layer,
         x=mesh.x,
