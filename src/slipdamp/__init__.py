@@ -12,7 +12,20 @@ _configure_numba_cache()
 
 
 def load(run_dir):
-    """A run's record (DIR/results.h5) as an xarray Dataset: see slipdamp.record.xr."""
+    """A run's record as an xarray Dataset.
+
+    Parameters
+    ----------
+    run_dir : str or Path
+        A run directory (``slipdamp run ... --out DIR``).
+
+    Returns
+    -------
+    xarray.Dataset
+        Every dataset of DIR/results.h5 as a variable named by its path with
+        ``/`` replaced by ``_``, with its dimensions and units
+        (:mod:`slipdamp.record.xr`).
+    """
     from .record.xr import load as _load
 
     return _load(run_dir)

@@ -192,7 +192,8 @@ def cmd_run(args) -> int:
     elif summary.get("eta_n") is not None:
         print(f"{'f1_hz':>24}: {summary['f1_hz']}")
         print(f"{'eta_n':>24}: " + " ".join(f"{v:.3g}" for v in summary["eta_n"]))
-    print(f"wrote {', '.join(str(out / name) for name in outcome.written)}")
+    written = ", ".join(f"{out}/{name}" for name in outcome.written)
+    print(f"wrote {written}")
     return 0
 
 

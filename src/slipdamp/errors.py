@@ -1,7 +1,7 @@
 """Error types of slipdamp.
 
 Two kinds matter to a user, and they map onto the exit status of the CLI
-(DESIGN.md section 8):
+(docs/config.md):
 
 * :class:`InputError` -- the configuration, a command-line value or an input
   file is wrong.  The CLI prints one line ``error: <key or file>: <reason>``

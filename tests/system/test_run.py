@@ -248,3 +248,21 @@ def test_numerical_damping_gives_the_highest_mode_its_fraction_of_critical():
     viscous = rec.energy[-1, schema.VISCOUS]
     # what it removed is booked: the balance of a linear model is exact (measured 2e-15)
     assert viscous == pytest.approx(e[0] - e[-1], rel=1e-9)
+
+
+def test_run_names_what_it_wrote_and_not_an_analysis_it_skipped(tmp_path, capsys):
+    """A record too short for the band around f1: the run stands, the analysis is
+    skipped with its reason, and the closing line names only the files written."""
+    from slipdamp.cli import main
+
+    sets = SHORT + [DEBOND] + sweep(0.004, 100, 4000)
+    out = tmp_path / "short"
+    assert main(["run", "--case", "pristine", *sum((["--set", s] for s in sets), []),
+                 "--out", str(out), "--quiet"]) == 0
+    cap = capsys.readouterr()
+    assert "warning: analysis skipped" in cap.err
+    wrote = next(line for line in cap.out.splitlines() if line.startswith("wrote "))
+    for name in ("results.h5", "fields.h5", "summary.json", "config.toml"):
+        assert f"{out}/{name}" in wrote and (out / name).is_file()
+    assert "analysis" not in wrote and not (out / "analysis.json").exists()
+    assert json.loads((out / "summary.json").read_text())["analysis_error"]

@@ -1,4 +1,4 @@
-"""Excitation signals (DESIGN.md section 4, paper Eqs 21-22)."""
+"""Excitation signals (paper Eqs 21-22)."""
 
 import math
 
@@ -31,7 +31,7 @@ def test_log_sweep_phase_derivative_is_the_instantaneous_frequency():
 def test_sweep_crosses_b1_when_design_says():
     exc = excitation_from_config(case_config("pristine"))
     t_b1 = math.log2(54.14 / exc.f_start) / exc.rate
-    assert 0.65 < t_b1 < 0.75  # DESIGN.md: B1 is crossed at t ~ 0.7 s
+    assert 0.65 < t_b1 < 0.75  # B1 (54 Hz) is crossed at t ~ 0.7 s
 
 
 def test_harmonic_and_impulse():

@@ -22,7 +22,15 @@ from ..errors import InputError
 def afdp(fde: np.ndarray | float, duration_s: float) -> float:
     """Average frictional dissipated power E_f(T) / T (Eq. 23), W.
 
-    ``fde`` is the FDE history (its last value is used) or E_f(T) itself.
+    Parameters
+    ----------
+    fde : array or float
+        The FDE history E_f(t) (J; its last value is used) or E_f(T) itself.
+    duration_s : float
+        T, the record's duration (s).
+
+    >>> afdp([0.0, 1e-3, 4.3e-3], 2.0)
+    0.00215
     """
     if not duration_s > 0:
         raise InputError("duration_s", f"must be > 0, got {duration_s}")

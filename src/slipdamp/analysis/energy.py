@@ -25,7 +25,26 @@ def se_rms_band(
     window="hann",
     detrend: bool = True,
 ) -> float:
-    """Band-limited RMS strain energy around f1 (Eq. 25), J."""
+    """Band-limited RMS strain energy around f1 (Eq. 25), J.
+
+    Parameters
+    ----------
+    se : (n,) array
+        Strain-energy history (J), sampled at ``fs`` (Hz).
+    f1 : float
+        The first bending frequency (Hz); the band is (1 -/+ half_width) f1.
+    window, detrend :
+        Of the PSD (module docstring: Hann, mean removed).
+
+    Examples
+    --------
+    A strain energy oscillating at f1 with amplitude a holds a^2 / 2 in the band:
+
+    >>> fs, f1 = 1000.0, 50.0
+    >>> t = np.arange(20000) / fs
+    >>> round(se_rms_band(1.0 + 0.2 * np.sin(2 * np.pi * f1 * t), fs, f1), 3)
+    0.1
+    """
     if not (np.isfinite(f1) and f1 > 0):
         raise InputError("f1", f"must be a positive frequency, got {f1}")
     se = np.asarray(se, float)
@@ -44,14 +63,22 @@ def se_rms_band(
 
 
 def eta_n(areas: np.ndarray, se_rms_1: float) -> np.ndarray:
-    """Pseudo-modal damping index eta_n = S_n / SE_RMS^(1) (Eq. 24)."""
+    """Pseudo-modal damping index eta_n = S_n / SE_RMS^(1) (Eq. 24), dimensionless.
+
+    >>> eta_n([2e-3, 1e-4], 1e-3).tolist()
+    [2.0, 0.1]
+    """
     if not (np.isfinite(se_rms_1) and se_rms_1 > 0):
         raise InputError("se_rms_1", f"must be a positive energy, got {se_rms_1}")
     return np.asarray(areas, float) / se_rms_1
 
 
 def nse(se_damaged: np.ndarray, se_pristine: np.ndarray, fs: float) -> float:
-    """Normalised strain energy (Eq. 26): ratio of the time integrals over the same duration."""
+    """Normalised strain energy (Eq. 26): ratio of the time integrals over the same duration.
+
+    >>> nse(np.full(11, 2.0), np.full(11, 4.0), 10.0)
+    0.5
+    """
     a = np.asarray(se_damaged, float)
     b = np.asarray(se_pristine, float)
     if a.ndim != 1 or b.ndim != 1 or a.size < 2:

@@ -335,7 +335,23 @@ def analyze_record(
     options: AnalysisOptions = AnalysisOptions(),
     pristine: Record | None = None,
 ) -> AnalysisResult:
-    """All analysis figures of one record (``pristine``: the reference record for NSE)."""
+    """All analysis figures of one record.
+
+    Parameters
+    ----------
+    rec : Record
+        The run's record (:func:`slipdamp.record.results.load`).
+    modes : LimitModes
+        Eigen-frequencies of the model's stuck and open limits (the peak labels).
+    options : AnalysisOptions
+    pristine : Record, optional
+        The pristine record of the same sweep, for NSE.
+
+    Returns
+    -------
+    AnalysisResult
+        The summary (analysis.json) and the arrays behind it.
+    """
     o = options
     freq, H, frf_info = frf_stage(rec, o)
     labelled, limit_fraction, f1, f1_source = peak_stage(freq, H, frf_info.band_hz, modes, o)

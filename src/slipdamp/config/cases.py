@@ -1,4 +1,4 @@
-"""Named cases of DESIGN.md section 2 (``slipdamp init --case NAME``).
+"""Named cases of the default model (docs/model.md) (``slipdamp init --case NAME``).
 
 Each case is a plain dict of overrides on the default model; the full TOML a
 user sees is the validated :class:`~slipdamp.config.schema.Config` of it.

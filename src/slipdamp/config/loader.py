@@ -147,9 +147,28 @@ def load_config(
 
     Parameters
     ----------
-    source : path of a TOML file, or None for the defaults
-    overrides : ``KEY=VALUE`` strings applied in order (``--set``)
-    case : named case used as the base instead of a file
+    source : str or Path, optional
+        Path of a TOML file; None for the defaults.
+    overrides : iterable of str
+        ``KEY=VALUE`` strings applied in order (``--set``): dotted key, TOML literal.
+    case : str, optional
+        Named case used as the base instead of a file (``slipdamp init --case``).
+
+    Returns
+    -------
+    Config
+        The validated configuration (units in the key names).
+
+    Raises
+    ------
+    InputError
+        Naming the offending key or file.
+
+    Examples
+    --------
+    >>> cfg = load_config(case="transverse-20", overrides=["contact.mu=0.3"])
+    >>> cfg.contact.mu, cfg.debond[0].x_mm
+    (0.3, [120.0, 180.0])
     """
     data = case_dict(case) if case is not None else {}
     if source is not None:
@@ -161,7 +180,11 @@ def load_config(
 
 
 def case_config(name: str, overrides: Iterable[str] = ()) -> Config:
-    """The validated config of a named case."""
+    """The validated config of a named case, with ``overrides`` (``KEY=VALUE``) applied.
+
+    >>> case_config("pristine", ["mesh.nx=30"]).mesh.nx
+    30
+    """
     return load_config(None, overrides, case=name)
 
 

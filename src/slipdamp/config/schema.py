@@ -2,7 +2,7 @@
 
 Keys carry their unit in the name (``_mm``, ``_hz``, ``_s``, ``_n``, ``_gpa``,
 ``_kg_m3``); values are converted to SI only where the model is built.  The
-names of DESIGN.md section 8 are a public contract and must not change.
+names docs/config.md lists are a public contract and must not change.
 
 Type checks are strict (a string is not a number, a bool is not an int) and
 NaN/inf are refused.  Relations between keys (layer list versus mesh, debond
@@ -61,7 +61,7 @@ class Debond(_Section):
 
 
 class Contact(_Section):
-    """Penalty contact with Coulomb friction on the debonded surfaces (DESIGN.md section 3).
+    """Penalty contact with Coulomb friction on the debonded surfaces (docs/contact.md).
 
     ``mu`` sets both the static and dynamic coefficient; ``mu_static`` and
     ``mu_dynamic`` override it separately for the velocity law of paper Eq. 16,
@@ -99,9 +99,9 @@ class Contact(_Section):
         return self.mu if self.mu_dynamic is None else self.mu_dynamic
 
 
-#: Absolute elastic slip used when none is configured: 10 nm.  DESIGN.md
-#: section 10: with the paper's fractional definition (0.005 x element length
-#: = 25 um) the default 1-N case never leaves the elastic branch.
+#: Absolute elastic slip used when none is configured: 10 nm.  With the paper's
+#: fractional definition (0.005 x element length = 25 um) the default 1-N case never
+#: leaves the elastic branch (docs/contact.md).
 DEFAULT_ELASTIC_SLIP_MM = 1.0e-5
 
 

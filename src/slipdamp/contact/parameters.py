@@ -54,7 +54,12 @@ class ContactParameters:
 
     def law(self) -> FrictionLaw:
         """The friction law as the kernels take it."""
-        return FrictionLaw(self.gamma_crit, self.mu_static, self.mu_dynamic, self.decay)
+        # plain floats, whatever the caller built the parameters from: the kernels are
+        # compiled (and cached) per argument type
+        return FrictionLaw(
+            float(self.gamma_crit), float(self.mu_static), float(self.mu_dynamic),
+            float(self.decay),
+        )
 
     def interface(self, model: Model) -> Interface:
         """The model's contact pairs with these parameters, as the kernels take them."""

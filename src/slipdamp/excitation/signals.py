@@ -1,6 +1,6 @@
 """Force histories s(t) in newtons; the solver applies F(t) = s(t) * load direction.
 
-Logarithmic sweep (DESIGN.md section 4).  Paper Eq. 21 as printed is the
+Logarithmic sweep (docs/model.md).  Paper Eq. 21 as printed is the
 sweep's phase in cycles, not its frequency.  With the sweep rate
 R = N_oct / T in octaves per second, N_oct = log2(f_o / f_i) (Eq. 22)::
 

@@ -58,8 +58,24 @@ def analyze(
     options: AnalysisOptions | None = None,
     figures: bool = True,
 ) -> AnalysisSummary:
-    """The job: :func:`analyze_run`, then the analysis fields of summary.json (when the
-    directory holds one)."""
+    """The job: :func:`analyze_run`, then the analysis fields of summary.json.
+
+    Parameters
+    ----------
+    run_dir : str or Path
+        A run directory (its results.h5, complete or not).
+    pristine_dir : str or Path, optional
+        A pristine run of the same sweep and sample rate, for NSE (Eq. 26).
+    options : AnalysisOptions, optional
+        The analysis' choices (defaults: docs/analysis.md).
+    figures : bool
+        Write figures/ (PNG + SVG).
+
+    Returns
+    -------
+    AnalysisSummary
+        What analysis.json holds (its ``to_json()``).
+    """
     summary = analyze_run(run_dir, pristine_dir, options, figures)
     run_part = read_summary(Path(run_dir))
     if run_part is not None:

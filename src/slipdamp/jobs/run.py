@@ -114,7 +114,7 @@ ANALYSIS_FILES = ("analysis.json", "analysis.h5", "figures/")
 
 def run(
     cfg: Config,
-    out: Path,
+    out: str | Path,
     resume: bool = False,
     overwrite: bool = False,
     progress: bool = True,
@@ -123,11 +123,40 @@ def run(
 ) -> RunOutcome:
     """Run (or resume) the transient simulation of ``cfg`` into ``out``.
 
-    With ``analyze`` the analysis stage (:func:`slipdamp.jobs.analyze.analyze`)
-    follows and fills the summary's analysis fields; if it cannot run (a record
-    too short for the band around f1, say) the reason is kept as
-    ``analysis_error`` and the finished run stands.
+    Parameters
+    ----------
+    cfg : Config
+        The run's configuration (``solver.kind`` chooses the solver).
+    out : str or Path
+        The run directory (module docstring for what it holds).
+    resume : bool
+        Continue from DIR/checkpoint.npz (or finish a complete run's summary).
+    overwrite : bool
+        Replace a run already in ``out``.
+    progress : bool
+        Show a progress bar on stderr.
+    model : Model, optional
+        The model of ``cfg`` when already built.
+    analyze : bool
+        Follow with the analysis stage (:func:`slipdamp.jobs.analyze.analyze_run`),
+        which fills the summary's analysis fields.  If it cannot run (a record too
+        short for the band around f1, say) the reason is kept as
+        ``analysis_error`` and the finished run stands.
+
+    Returns
+    -------
+    RunOutcome
+        The summary as written, the files written and the analysis error if any.
+
+    Raises
+    ------
+    InputError
+        ``out`` unusable, or holding a run that ``resume``/``overwrite`` do not allow.
+    RunError
+        The run failed (instability, energy balance, I/O, a signal); the last
+        checkpoint is kept and ``resume`` continues from it.
     """
+    out = Path(out)
     check_out_dir(out, resume, overwrite)
     t_start = time.perf_counter()
     try:

@@ -72,7 +72,26 @@ class Model:
 
 
 def build_model(cfg: Config) -> Model:
-    """Mesh, debond, assemble and constrain the model of a validated config."""
+    """Mesh, debond, assemble and constrain the model of a validated config.
+
+    Parameters
+    ----------
+    cfg : Config
+        A validated configuration (:func:`slipdamp.config.load_config`).
+
+    Returns
+    -------
+    Model
+        The mesh with its debond copies, K (CSR, N/m), the lumped mass (kg),
+        the clamped dofs, the contact pairs, the load node and direction.
+
+    Examples
+    --------
+    >>> from slipdamp.config import case_config
+    >>> model = build_model(case_config("transverse-20", ["mesh.nx=30", "mesh.ny=3"]))
+    >>> model.n_dofs, model.pairs.n_pairs
+    (1548, 20)
+    """
     g, m, mat = cfg.geometry, cfg.mesh, cfg.material
     mm = 1e-3
     mesh = structured_mesh(

@@ -78,8 +78,33 @@ def solve_modes(
 ) -> ModalResult:
     """Lowest ``n_modes`` modes of the model in the given interface limit.
 
-    Returns frequencies f = omega / (2 pi) in Hz, shapes expanded to all dofs
-    (zero on the clamp, equal twins in the stuck limit) and labels.
+    Parameters
+    ----------
+    model : Model
+    n_modes : int
+        Modes to solve for (at most the free dofs less 2).
+    limit : {"stuck", "sliding", "open"}
+        The debonded interface bonded, closed and frictionless, or free.
+    clamp : bool
+        Hold the clamped dofs (False: the free-free beam).
+    f_shift_hz : float
+        Shift-invert point -(2 pi f_shift)^2 of the Lanczos iteration.
+
+    Returns
+    -------
+    ModalResult
+        Frequencies f = omega / (2 pi) in Hz, mass-normalised shapes expanded
+        to all dofs (zero on the clamp, equal twins in the stuck limit), labels
+        (B1, L1, T1, ...) and kinds.
+
+    Examples
+    --------
+    >>> from slipdamp.config import case_config
+    >>> from slipdamp.model import build_model
+    >>> model = build_model(case_config("pristine", ["mesh.nx=30", "mesh.ny=3"]))
+    >>> modes = solve_modes(model, 4)
+    >>> modes.labels[0], round(float(modes.frequencies_hz[0]))
+    ('B1', 54)
     """
     T = constraint_basis(model, limit, clamp)
     Kr = (T.T @ model.K @ T).tocsc()

@@ -12,7 +12,7 @@ from .eigen import ModalResult, frequency_shifts, solve_modes
 
 
 def mode_table(result: ModalResult) -> list[dict]:
-    """The ``modes`` list of modes.json (DESIGN.md section 8)."""
+    """The ``modes`` list of modes.json (docs/results-format.md)."""
     return [
         {"index": i + 1, "frequency_hz": float(f), "label": lab, "kind": kind}
         for i, (f, lab, kind) in enumerate(

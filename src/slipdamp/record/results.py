@@ -255,9 +255,24 @@ class Record:
 def load(run_dir: str | Path, min_samples: int = MIN_SAMPLES) -> Record:
     """Read a run directory's results.h5 as a :class:`Record`.
 
-    A record that is not complete (a run still going, or killed) is read as
-    far as it goes.  Raises InputError (naming the file) for a missing or
-    unreadable record and one shorter than ``min_samples``.
+    Parameters
+    ----------
+    run_dir : str or Path
+        The run directory.
+    min_samples : int
+        The shortest record accepted.
+
+    Returns
+    -------
+    Record
+        The datasets of :data:`RECORD_FIELDS`, the run's config and sample rate.
+        A record that is not complete (a run still going, or killed) is read as
+        far as it goes.
+
+    Raises
+    ------
+    InputError
+        Naming the file: missing, unreadable, or shorter than ``min_samples``.
     """
     path = Path(run_dir) / "results.h5"
     if not path.is_file():

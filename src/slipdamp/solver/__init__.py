@@ -16,7 +16,25 @@ KINDS = ("explicit", "reduced")
 
 
 def get_solver(kind: str) -> Solver:
-    """The solver implementing ``solver.kind`` = ``kind`` ("explicit" or "reduced")."""
+    """The solver implementing ``solver.kind`` = ``kind``.
+
+    Parameters
+    ----------
+    kind : {"explicit", "reduced"}
+
+    Returns
+    -------
+    Solver
+        An object with ``prepare``, ``initial_state``, ``advance``, ``fields``,
+        ``details`` and ``stable_step`` (:class:`slipdamp.solver.protocol.Solver`).
+
+    Examples
+    --------
+    >>> get_solver("reduced").kind
+    'reduced'
+    >>> isinstance(get_solver("explicit"), Solver)
+    True
+    """
     for solver in (ExplicitSolver, ReducedSolver):
         if solver.kind == kind:
             return solver()

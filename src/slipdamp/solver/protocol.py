@@ -11,7 +11,7 @@ the same numbers.
 
 from __future__ import annotations
 
-from typing import ClassVar, Protocol
+from typing import ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -28,6 +28,7 @@ class State(Protocol):
     sample: int  #: record samples done
 
 
+@runtime_checkable
 class Solver(Protocol):
     """A transient solver of the debonded beam (explicit central difference, reduced order)."""
 

@@ -1,4 +1,4 @@
-"""The built-in studies of the paper (DESIGN.md section 2) and the elastic-slip study.
+"""The built-in studies of the paper (docs/reproduction.md) and the elastic-slip study.
 
 ``BUILTIN[name]`` is a study dict in the format of :mod:`.spec`.  ``quick``
 variants run the same pipeline on a coarse mesh and a short sweep (the

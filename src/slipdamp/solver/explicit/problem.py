@@ -95,11 +95,11 @@ def prepare(cfg: Config, model: Model) -> ExplicitProblem:
         minv=minv,
         mass=model.mass.copy(),
         f_static=f_static,
-        alpha=s.rayleigh_alpha_per_s,
-        beta=s.rayleigh_beta_s,
-        beta_num=beta_num,
+        alpha=float(s.rayleigh_alpha_per_s),
+        beta=float(s.rayleigh_beta_s),
+        beta_num=float(beta_num),
         # without numerical damping vbar is unused: no low-pass to advance each step
-        a_lp=lowpass_coefficient(f_c, grid.dt) if beta_num > 0 else 0.0,
+        a_lp=float(lowpass_coefficient(f_c, grid.dt)) if beta_num > 0 else 0.0,
     )
     load = LoadPoint(
         dofs=(3 * model.load_node + np.arange(3)).astype(np.int64),
