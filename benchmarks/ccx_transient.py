@@ -11,11 +11,15 @@ one of these commands (ccx on PATH, one thread per ccx run):
     .venv/bin/python benchmarks/ccx_transient.py explicit   # ~2 min: *DYNAMIC, EXPLICIT
     .venv/bin/python benchmarks/ccx_transient.py default    # ~2 min: transverse-20, 20 increments
 
-Cases (tests/test_ccx_transient.py): the 100-mm beam (20 x 2 x [1, 2] mesh, B1
-~ 492 Hz), 1 N at the free-end top corner, sweep 300 -> 800 Hz in 5 ms; ccx
-increments of 2e-5 s; our explicit run recorded at 100 kHz.  "damped" adds
+Cases (tests/verification/test_ccx_transient.py): the 100-mm beam (20 x 2 x [1, 2]
+mesh, B1 ~ 492 Hz), 1 N at the free-end top corner, sweep 300 -> 800 Hz in 5 ms;
+ccx increments of 2e-5 s; our explicit run recorded at 100 kHz.  "damped" adds
 Rayleigh damping alpha = 300 /s (5 % of critical at B1) to the pristine beam.  ``long`` is the
-same beam under 250 -> 1000 Hz in 20 ms.  Our record is low-pass filtered
+same beam under 250 -> 1000 Hz in 20 ms.  Every debonded case (``compare``'s
+"contact" and "open", ``variants``, ``long``, ``default``) runs at the normal
+penalty ``contact.penalty_scale=0.1`` (:data:`CONTACT`), as the test does: at
+the default 0.001 ccx's contact stops with "too many cutbacks" within the
+5-ms sweep (docs/interop.md).  Our record is low-pass filtered
 (8th-order Butterworth at 35 kHz), so ccx's history goes through the same
 filter before the comparison ("nrms": rms of the difference over rms of ours).
 
@@ -39,20 +43,18 @@ import scipy.signal as sig
 from slipdamp.config import case_config
 from slipdamp.errors import RunError
 from slipdamp.interop.ccx import read_frequencies, read_node_print, run_ccx
-from slipdamp.interop.inp_transient import (
-    interface_faces,
-    transient_inp_text,
-    write_transient_inp,
-)
+from slipdamp.interop.inp import inp_text, interface_faces, write_inp
+from slipdamp.jobs.run import run
 from slipdamp.model import build_model
 from slipdamp.modes import solve_modes
-from slipdamp.record import h5
-from slipdamp.run import run
+from slipdamp.record import results
 from slipdamp.solver.explicit import prepare
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+TESTS = Path(__file__).resolve().parents[1] / "tests"
+sys.path[:0] = [str(TESTS), str(TESTS / "verification")]
+from helpers import DEBOND, SHORT  # noqa: E402  (the tests' beam and debond)
 from test_ccx import match_modes, torsion_mass_factor  # noqa: E402  (the modal test's matching)
-from test_ccx_transient import DEBOND, SHORT, SWEEP  # noqa: E402  (the tests' beam and sweep)
+from test_ccx_transient import SWEEP  # noqa: E402  (the tests' sweep)
 
 LONG = [
     "excitation.f_start_hz=250",
@@ -62,6 +64,8 @@ LONG = [
 ]
 DT = 2e-5
 IFACE_PRINT = "*NODE PRINT, NSET=IFACE_LOWER\nU\n*NODE PRINT, NSET=IFACE_UPPER\nU\n"
+#: the normal penalty of every debonded case, where ccx's contact converges (docs/interop.md)
+CONTACT = ["contact.penalty_scale=0.1"]
 
 
 def nrms(a, ref) -> float:
@@ -70,9 +74,9 @@ def nrms(a, ref) -> float:
 
 def as_recorded(cfg, model, t, u, t_rec):
     """ccx's history from rest through our record's anti-alias filter, at the record times."""
-    p = prepare(cfg, model)
-    tf = np.arange(0.0, t_rec[-1] + p.dt / 2, p.dt)
-    uf = sig.sosfilt(p.sos, np.interp(tf, np.r_[0.0, t], np.r_[0.0, u]))
+    g = prepare(cfg, model).grid
+    tf = np.arange(0.0, t_rec[-1] + g.dt / 2, g.dt)
+    uf = sig.sosfilt(g.sos, np.interp(tf, np.r_[0.0, t], np.r_[0.0, u]))
     return np.interp(t_rec, tf, uf)
 
 
@@ -93,10 +97,10 @@ def ccx(deck_text: str, work: Path, name: str, timeout: float = 1800):
 
 def ours(cfg, work: Path, name: str):
     t0 = time.perf_counter()
-    s = run(cfg, work / name, progress=False, analyze=False, overwrite=True)
+    s = run(cfg, work / name, progress=False, analyze=False, overwrite=True).summary
     wall = time.perf_counter() - t0
     names = ["time", "response/displacement", "contact/state", "contact/pressure"]
-    rec = h5.read(work / name / "results.h5", names if cfg.debond else names[:2])
+    rec = results.read(work / name / "results.h5", names if cfg.debond else names[:2])
     return rec, s, wall
 
 
@@ -108,11 +112,14 @@ def gaps(dat):
 
 def compare(work: Path, sweep: list[str], cases, dt: float = DT) -> None:
     for case in cases:
-        extra = {"pristine": [], "damped": ["solver.rayleigh_alpha_per_s=300"]}.get(case, [DEBOND])
+        extra = {"pristine": [], "damped": ["solver.rayleigh_alpha_per_s=300"]}.get(
+            case, [DEBOND, *CONTACT]
+        )
         cfg = case_config("pristine", SHORT + extra + sweep)
         model = build_model(cfg)
-        text = transient_inp_text(
-            cfg, model, interface="open" if case == "open" else "contact", dt_s=dt
+        text = inp_text(
+            cfg, model, step="transient", interface="open" if case == "open" else "contact",
+            dt_s=dt,
         )
         if cfg.debond:
             text = text.replace("*END STEP", IFACE_PRINT + "*END STEP")
@@ -141,7 +148,8 @@ def compare(work: Path, sweep: list[str], cases, dt: float = DT) -> None:
             print(
                 f"  ccx: largest overlap {-g.min():.3g} m, closed {np.mean(g < 0):.3f} of the "
                 f"pair samples; ours: closed {closed:.3f}, largest pressure {pmax:.3g} Pa "
-                f"(penetration {pmax / 3.45e12:.3g} m), FDE {s['fde_j']:.3g} J"
+                f"(penetration {pmax / s['penalty_normal_pa_per_m']:.3g} m), "
+                f"FDE {s['fde_j']:.3g} J"
             )
 
 
@@ -156,7 +164,7 @@ def frequency(work: Path) -> None:
         cfg = case_config(case, extra + ["modes.count=16"])
         model = build_model(cfg)
         deck = work / f"{case}_{interface}_{len(extra)}.inp"
-        write_transient_inp(cfg, model, deck, step="frequency", interface=interface)
+        write_inp(cfg, model, deck, step="frequency", interface=interface)
         f_ccx = read_frequencies(run_ccx(deck, threads=1))
         modes = solve_modes(model, 16, limit=limit)
         factor = torsion_mass_factor(model)
@@ -172,9 +180,9 @@ def frequency(work: Path) -> None:
 
 
 def variants(work: Path) -> None:
-    cfg = case_config("pristine", SHORT + [DEBOND] + SWEEP)
+    cfg = case_config("pristine", SHORT + [DEBOND] + SWEEP + CONTACT)
     model = build_model(cfg)
-    base = transient_inp_text(cfg, model, dt_s=DT)
+    base = inp_text(cfg, model, step="transient", interface="contact", dt_s=DT)
     (f,) = interface_faces(model)
     all_faces = "*SURFACE, NAME=IFACE1_SLAVE, TYPE=ELEMENT\n" + "".join(
         f"{e + 1}, S1\n" for e in f.upper
@@ -233,7 +241,7 @@ def variants(work: Path) -> None:
 def explicit(work: Path, seconds: float) -> None:
     cfg = case_config("pristine")
     model = build_model(cfg)
-    text = transient_inp_text(cfg, model, interface="open", duration_s=3e-4, dt_s=3e-7)
+    text = inp_text(cfg, model, step="transient", interface="open", duration_s=3e-4, dt_s=3e-7)
     text = text.replace("*DYNAMIC, ALPHA=-0.05", "*DYNAMIC, EXPLICIT")
     for element in ("C3D8I", "C3D8"):
         deck = work / f"explicit_{element}.inp"
@@ -252,9 +260,10 @@ def explicit(work: Path, seconds: float) -> None:
 
 
 def default_deck(work: Path, n_increments: int) -> None:
-    cfg = case_config("transverse-20")
+    cfg = case_config("transverse-20", CONTACT)
     model = build_model(cfg)
-    text = transient_inp_text(cfg, model, duration_s=n_increments * 1e-5)
+    text = inp_text(cfg, model, step="transient", interface="contact",
+                    duration_s=n_increments * 1e-5)
     dat, wall, reached, err = ccx(text, work, "transverse20")
     rows = [ln.split() for ln in (work / "transverse20.sta").read_text().splitlines()[2:]]
     its = [int(r[3]) for r in rows if len(r) >= 7]

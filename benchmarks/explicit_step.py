@@ -61,15 +61,15 @@ def main() -> None:
     t0 = time.perf_counter()
     advance(problem, state, args.samples)
     kernel_us = 1e6 * (time.perf_counter() - t0) / (state.step - s0)
-    base_us = baseline_us_per_step(model, problem.dt, args.baseline_steps)
+    base_us = baseline_us_per_step(model, problem.grid.dt, args.baseline_steps)
 
-    n_full = problem.n_steps
+    n_full = problem.grid.n_steps
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, {platform.python_version()}")
     print(
         f"case {args.case}: {model.n_dofs} dofs, {model.pairs.n_pairs} pairs, K nnz {model.K.nnz}"
     )
     print(
-        f"dt = {problem.dt:.4g} s (stable {problem.dt_stable:.4g} s, Courant "
+        f"dt = {problem.grid.dt:.4g} s (stable {problem.dt_stable:.4g} s, Courant "
         f"{problem.dt_courant:.4g} s), {n_full} steps for {cfg.excitation.duration_s} s"
     )
     print(f"{'solver':<32} {'us/step':>9} {'full run':>10}")

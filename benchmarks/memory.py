@@ -30,7 +30,7 @@ def main() -> None:
           f"{'results.h5 (MB)':>16}")
     child = (
         "import resource, sys; from pathlib import Path; from slipdamp.config import case_config; "
-        "from slipdamp.run import run; cfg = case_config(sys.argv[1], sys.argv[4:]); "
+        "from slipdamp.jobs.run import run; cfg = case_config(sys.argv[1], sys.argv[4:]); "
         "run(cfg, Path(sys.argv[2]), progress=False, analyze=sys.argv[3] == '1'); "
         "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)"
     )

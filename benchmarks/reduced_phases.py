@@ -19,19 +19,21 @@ import time
 from slipdamp.config import case_config
 from slipdamp.model import build_model
 from slipdamp.solver import reduced
+from slipdamp.solver.reduced.interface_solve import FACTORIZATIONS, ITERATIONS
 
 
 def _window(p, st, n_samples: int, label: str) -> None:
-    s0, t0 = st.stats.copy(), time.process_time()
+    s0, t0 = st.arrays.stats.copy(), time.process_time()
     reduced.advance(p, st, n_samples)
     cpu = time.process_time() - t0
-    steps = n_samples * p.steps_per_sample
-    d = st.stats - s0
-    t = st.sample / p.sample_rate
+    g = p.grid
+    steps = n_samples * g.steps_per_sample
+    d = st.arrays.stats - s0
+    t = st.sample / g.sample_rate
     print(
-        f"{label:6s} t = {t - n_samples / p.sample_rate:.3f}-{t:.3f} s: "
-        f"{1e6 * cpu / steps:6.1f} us/step CPU, {d[0] / steps:.2f} Newton iterations and "
-        f"{d[1] / steps:.2f} factorisations per step"
+        f"{label:6s} t = {t - n_samples / g.sample_rate:.3f}-{t:.3f} s: "
+        f"{1e6 * cpu / steps:6.1f} us/step CPU, {d[ITERATIONS] / steps:.2f} Newton iterations "
+        f"and {d[FACTORIZATIONS] / steps:.2f} factorisations per step"
     )
 
 
@@ -46,9 +48,9 @@ def main() -> None:
     p = reduced.prepare(cfg, model)
     st = reduced.initial_state(model, p)
     reduced.advance(p, st, 2)  # compile (or load the numba cache)
-    n = round(args.window * p.sample_rate)
+    n = round(args.window * p.grid.sample_rate)
     _window(p, st, n, "quiet")
-    reduced.advance(p, st, round(args.burst_start * p.sample_rate) - st.sample)
+    reduced.advance(p, st, round(args.burst_start * p.grid.sample_rate) - st.sample)
     _window(p, st, n, "burst")
 
 

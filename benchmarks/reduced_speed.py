@@ -1,7 +1,7 @@
 """Benchmark: the reduced-order solver against the explicit solver, same case, same run.
 
 Runs the whole sweep of ``--case`` (default transverse-20, 2 s) with
-``solver.kind = "reduced"`` through ``slipdamp.run`` (set-up, time loop,
+``solver.kind = "reduced"`` through ``slipdamp.jobs.run.run`` (set-up, time loop,
 record, summary, analysis: the wall time a user waits).  Then compares the
 two time loops interleaved: the reduced sweep again, in windows of
 ``--window`` s, and after each window the explicit kernel of the same case
@@ -27,8 +27,8 @@ import time
 from pathlib import Path
 
 from slipdamp.config import case_config
+from slipdamp.jobs.run import run
 from slipdamp.model import build_model
-from slipdamp.run import run
 from slipdamp.solver import explicit, reduced
 
 
@@ -48,7 +48,7 @@ def main() -> None:
         warm = [*args.set, 'solver.kind="reduced"', "excitation.duration_s=0.01"]
         run(case_config(args.case, warm), Path(tmp) / "warm", progress=False, analyze=False)
         t0 = time.perf_counter()
-        s = run(cfg_r, Path(tmp) / "reduced", progress=False)
+        s = run(cfg_r, Path(tmp) / "reduced", progress=False).summary
         wall_r = time.perf_counter() - t0
         d = s["solver_details"]
         print(
@@ -63,7 +63,7 @@ def main() -> None:
         cfg_e = case_config(args.case, args.set)
         if args.explicit_full:
             t0 = time.perf_counter()
-            se = run(cfg_e, Path(tmp) / "explicit", progress=False)
+            se = run(cfg_e, Path(tmp) / "explicit", progress=False).summary
             whole_e = time.perf_counter() - t0
             loop_e = se["integration_wall_time_s"]
             print(f"explicit: {se['n_steps']} steps, wall {whole_e:.1f} s "
@@ -92,11 +92,11 @@ def _interleaved(cfg_r, cfg_e, window: float, explicit_samples: int):
     model = build_model(cfg_r)
     pr = reduced.prepare(cfg_r, model)
     sr = reduced.initial_state(model, pr)
-    n_win = max(1, round(window * pr.sample_rate))
+    n_win = max(1, round(window * pr.grid.sample_rate))
     loop_r = 0.0
     time_e = 0.0
     steps_e = 0
-    while sr.sample < pr.n_samples:
+    while sr.sample < pr.grid.n_samples:
         t0 = time.perf_counter()
         reduced.advance(pr, sr, n_win)
         loop_r += time.perf_counter() - t0
@@ -105,7 +105,7 @@ def _interleaved(cfg_r, cfg_e, window: float, explicit_samples: int):
         explicit.advance(pe, se, explicit_samples)
         time_e += time.perf_counter() - t0
         steps_e += se.step - s0
-    return loop_r, 1e6 * time_e / steps_e, pe.n_steps, pe.dt, steps_e
+    return loop_r, 1e6 * time_e / steps_e, pe.grid.n_steps, pe.grid.dt, steps_e
 
 
 if __name__ == "__main__":

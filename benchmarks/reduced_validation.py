@@ -2,14 +2,15 @@
 
 Each ``--pair LABEL EXPLICIT_DIR REDUCED_DIR`` names two finished runs of the
 same case (``slipdamp run ... --out DIR``, analysed).  Prints a markdown
-table of every metric of issue 6 -- FRF peaks, FDE, eta_1..6, energy
-balance -- with the relative differences and whether each meets its goal
-(peaks 1 %, FDE 10 %, eta_n 15 % or within 0.02 x max |eta_n|), then the
-rest of the energy book, which is not a goal but tells where a FDE gap
-went: the stick-branch work, the viscous work (the explicit solver's
-numerical damping is booked there) and all three losses together.  Writes
-an overlay of the time histories (output displacement envelope; FDE and all
-losses) to ``--figure``.  Usage::
+table of every metric of issue 6 -- the FRF peaks the explicit run's
+analysis labelled (summary.json ``frf_peak_labels``; one the reduced run
+lacks fails), FDE, eta_1..6, energy balance -- with the relative differences
+and whether each meets its goal (peaks 1 %, FDE 10 %, eta_n 15 % or within
+0.02 x max |eta_n|), then the rest of the energy book, which is not a goal
+but tells where a FDE gap went: the stick-branch work, the viscous work (the
+explicit solver's numerical damping is booked there) and all three losses
+together.  Writes an overlay of the time histories (output displacement
+envelope; FDE and all losses) to ``--figure``.  Usage::
 
     python benchmarks/reduced_validation.py --pair default EXP RED [--pair ...] \
         --figure docs/figures/reduced_validation.png
@@ -25,16 +26,19 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from slipdamp.figures.style import save_figure, style
-from slipdamp.record import h5
-
-PEAKS = ("B1", "B2", "T1", "B3")
+from slipdamp.record import results
 
 
 def _summary(d: Path) -> dict:
     s = json.loads((d / "summary.json").read_text())
-    rec = h5.read(d / "results.h5", ["energy/viscous"])
+    rec = results.read(d / "results.h5", ["energy/viscous"])
     s["viscous_j"] = float(rec["energy/viscous"][-1])
     return s
+
+
+def peaks(s: dict) -> dict[str, float]:
+    """The run's labelled FRF peaks (label -> Hz), in the summary's order (by frequency)."""
+    return dict(zip(s["frf_peak_labels"], s["frf_peaks_hz"], strict=True))
 
 
 def losses(s: dict) -> float:
@@ -44,8 +48,13 @@ def losses(s: dict) -> float:
 
 def rows(label: str, e: dict, r: dict) -> list[str]:
     out = []
-    for k, (fe, fr) in zip(PEAKS, zip(e["frf_peaks_hz"], r["frf_peaks_hz"], strict=True),
-                           strict=True):
+    pe, pr = peaks(e), peaks(r)
+    for k in pe:
+        fe = pe[k]
+        if k not in pr:
+            out.append(f"| {label} | {k} peak (Hz) | {fe:.3f} | (none) | | NO |")
+            continue
+        fr = pr[k]
         d = fr / fe - 1
         out.append(f"| {label} | {k} peak (Hz) | {fe:.3f} | {fr:.3f} | {100 * d:+.3f} % | "
                    f"{'yes' if abs(d) <= 0.01 else 'NO'} |")
@@ -97,7 +106,7 @@ def main() -> None:
              "energy/viscous"]
     for i, (label, de, dr) in enumerate(args.pair):
         for d, kind, ls, c in ((de, "explicit", "-", "C0"), (dr, "reduced", "--", "C1")):
-            rec = h5.read(Path(d) / "results.h5", names)
+            rec = results.read(Path(d) / "results.h5", names)
             t = rec["time"]
             n = 200
             axes[i, 0].semilogy(t[: len(t) // n * n : n], envelope(rec[names[1]], n) * 1e3,

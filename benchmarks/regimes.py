@@ -15,12 +15,13 @@ from pathlib import Path
 
 import numpy as np
 
-from slipdamp.record import h5
+from slipdamp.contact.states import OPEN, SLIP, STICK
+from slipdamp.record import results
 
 
 def regimes(path: Path, n_windows: int) -> dict[str, np.ndarray]:
-    d = h5.read(path, ["time", "excitation/frequency", "contact/state_counts",
-                       "energy/friction", "contact/pressure"])
+    d = results.read(path, ["time", "excitation/frequency", "contact/state_counts",
+                            "energy/friction", "contact/pressure"])
     t = d["time"]
     edges = np.linspace(0, len(t) - 1, n_windows + 1).astype(int)
     out = {k: [] for k in ("t0", "t1", "f0", "f1", "open", "stick", "slip", "dfde", "pmax")}
@@ -31,9 +32,9 @@ def regimes(path: Path, n_windows: int) -> dict[str, np.ndarray]:
         out["t1"].append(t[b])
         out["f0"].append(d["excitation/frequency"][a])
         out["f1"].append(d["excitation/frequency"][b])
-        out["open"].append(c[0])
-        out["stick"].append(c[1])
-        out["slip"].append(c[2])
+        out["open"].append(c[OPEN])
+        out["stick"].append(c[STICK])
+        out["slip"].append(c[SLIP])
         out["dfde"].append(d["energy/friction"][b] - d["energy/friction"][a])
         p = d["contact/pressure"][a:b]
         out["pmax"].append(float(p.max()) if p.size else 0.0)

@@ -18,7 +18,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from slipdamp.studies import builtin_study, study_from_dict, study_job
+from slipdamp.jobs.study import study_job
+from slipdamp.studies import builtin_study, study_from_dict
 
 
 def main() -> None:

@@ -24,14 +24,14 @@ import numpy as np
 
 from slipdamp.config.loader import read_toml, validate
 from slipdamp.model import build_model
-from slipdamp.record import h5
+from slipdamp.record import results
 from slipdamp.solver import reduced
 
 
 def _run(d: Path) -> dict:
     s = json.loads((d / "summary.json").read_text())
     a = json.loads((d / "analysis.json").read_text())
-    rec = h5.read(d / "results.h5", ["time", "energy/friction"])
+    rec = results.read(d / "results.h5", ["time", "energy/friction"])
     return {"summary": s, "eta_1": a["eta_n"][0], "t": rec["time"],
             "fde": rec["energy/friction"]}
 
@@ -40,8 +40,7 @@ def w_inverse_norm(d: Path) -> float:
     """||W^-1||_inf (N/m) of the interface compliance of run ``d``'s model."""
     cfg = validate(read_toml(d / "config.toml"))
     p = reduced.prepare(cfg, build_model(cfg))
-    m = 3 * p.n_pairs
-    return float(np.abs(np.linalg.inv(p.d_y[:m, :m])).sum(axis=1).max())
+    return float(np.abs(np.linalg.inv(p.ops.W)).sum(axis=1).max())
 
 
 def main() -> None:
@@ -67,7 +66,7 @@ def main() -> None:
               f"{det['newton_iterations_per_step']:.3f}, "
               f"{det['factorizations'] / s['n_steps']:.3f} | "
               f"{det['newton_tolerance_m'] * norm:.2g} N |")
-    friction = h5.read(args.runs[0] / "results.h5", ["contact/friction_force"])
+    friction = results.read(args.runs[0] / "results.h5", ["contact/friction_force"])
     print(f"\nlargest pair friction force of {args.runs[0].name}: "
           f"{np.abs(friction['contact/friction_force']).max():.3g} N")
 
