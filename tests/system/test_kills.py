@@ -15,6 +15,8 @@ from helpers import DEBOND, SHORT, sweep
 
 from slipdamp.record import results
 
+pytestmark = pytest.mark.slow
+
 #: sweep length per solver: the reduced one is far faster, so its sweep is longer,
 #: to leave work for every kill (about 9 s of time loop for the reduced one, 15-25 s
 #: for the explicit one)

@@ -11,6 +11,7 @@ import sys
 import time
 
 import numpy as np
+import pytest
 from helpers import DEBOND
 from helpers import SHORT_SWEEP as SHORT
 
@@ -60,6 +61,7 @@ def test_output_directory_that_cannot_exist_is_one_clear_error(tmp_path):
     _one_error_line(p.stderr, str(blocker / "run"))
 
 
+@pytest.mark.slow
 def test_full_disk_is_one_clear_error_and_the_run_can_continue(tmp_path):
     """Files limited to 60 kB (RLIMIT_FSIZE, as a full disk): the record cannot grow.
 
@@ -93,6 +95,7 @@ def _incomplete_run(tmp_path):
     return out, args
 
 
+@pytest.mark.slow
 def test_damaged_checkpoint_is_one_clear_error_and_changes_nothing(tmp_path):
     out, args = _incomplete_run(tmp_path)
     ck = out / "checkpoint.npz"
@@ -104,6 +107,7 @@ def test_damaged_checkpoint_is_one_clear_error_and_changes_nothing(tmp_path):
     assert {f.name: _digest(f) for f in out.iterdir() if f.is_file()} == before
 
 
+@pytest.mark.slow
 def test_missing_checkpoint_is_one_clear_error(tmp_path):
     out, args = _incomplete_run(tmp_path)
     (out / "checkpoint.npz").unlink()
@@ -120,6 +124,7 @@ def _study_file(tmp_path, mus=(0.3, 1.1)):
     return spec
 
 
+@pytest.mark.slow
 def test_second_study_in_the_same_directory_is_refused(tmp_path):
     spec = _study_file(tmp_path)
     out = tmp_path / "s"
@@ -142,6 +147,7 @@ def test_second_study_in_the_same_directory_is_refused(tmp_path):
     assert first.returncode == 0, first.stderr.read()
 
 
+@pytest.mark.slow
 def test_results_do_not_depend_on_the_worker_count(tmp_path):
     spec = _study_file(tmp_path)
     for w in (1, 2):

@@ -7,6 +7,8 @@ import pytest
 
 from slipdamp.jobs.reproduce import reproduce
 
+pytestmark = pytest.mark.slow
+
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 
 

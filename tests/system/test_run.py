@@ -41,6 +41,7 @@ SUMMARY_KEYS = {
 }
 
 
+@pytest.mark.slow
 def test_run_writes_contract_and_refuses_to_clobber(tmp_path):
     cfg = case_config("pristine", SHORT + [DEBOND] + sweep(0.004, 100, 4000))
     s = run(cfg, tmp_path / "r", progress=False).summary
@@ -67,6 +68,7 @@ def test_run_writes_contract_and_refuses_to_clobber(tmp_path):
     run(cfg, tmp_path / "r", overwrite=True, progress=False)
 
 
+@pytest.mark.slow
 def test_energy_balance_default_transverse_case(tmp_path):
     """Default mesh and debond, short sweep through the first kHz: balance < 0.5 %."""
     cfg = case_config("transverse-20", sweep(0.01, 5, 5000))
@@ -76,6 +78,7 @@ def test_energy_balance_default_transverse_case(tmp_path):
     assert s["n_steps"] > 30000
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "name, extra, bracket",
     [
@@ -146,19 +149,30 @@ def _wait_for_checkpoint(proc, path, min_step, timeout=120):
     raise AssertionError("no checkpoint in time")
 
 
-@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
-def test_killed_run_resumes_to_identical_results(tmp_path, sig):
-    args = [
-        "--case",
-        "pristine",
-        *sum((["--set", s] for s in SHORT + [DEBOND] + sweep(0.06, 200, 4000)), []),
-        "--set",
-        "solver.checkpoint_interval_s=0.3",
-        "--quiet",
-    ]
-    ref = _cli(["run", *args, "--out", str(tmp_path / "ref")])
-    assert ref.wait() == 0, ref.stderr.read()
+#: the command line of the runs that are killed and resumed
+KILLED_RUN = [
+    "--case",
+    "pristine",
+    *sum((["--set", s] for s in SHORT + [DEBOND] + sweep(0.06, 200, 4000)), []),
+    "--set",
+    "solver.checkpoint_interval_s=0.3",
+    "--quiet",
+]
 
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory):
+    """The record of the run of KILLED_RUN that nobody interrupts."""
+    out = tmp_path_factory.mktemp("uninterrupted") / "ref"
+    ref = _cli(["run", *KILLED_RUN, "--out", str(out)])
+    assert ref.wait() == 0, ref.stderr.read()
+    return results.read(out / "results.h5")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
+def test_killed_run_resumes_to_identical_results(tmp_path, sig, uninterrupted):
+    args = KILLED_RUN
     out = tmp_path / "cut"
     proc = _cli(["run", *args, "--out", str(out)])
     _wait_for_checkpoint(proc, out / "checkpoint.npz", min_step=1)
@@ -176,7 +190,7 @@ def test_killed_run_resumes_to_identical_results(tmp_path, sig):
     resumed = _cli(["run", *args, "--out", str(out), "--resume"])
     assert resumed.wait() == 0, resumed.stderr.read()
 
-    a = results.read(tmp_path / "ref" / "results.h5")
+    a = uninterrupted
     b = results.read(out / "results.h5")
     assert a.keys() == b.keys()
     for k in a:
@@ -198,6 +212,7 @@ def test_gravity_static_sag_matches_beam_theory():
     assert -w * 1.0 < tip < -w * 0.985, (tip, w)
 
 
+@pytest.mark.slow
 def test_rayleigh_damping_is_booked_separately(tmp_path):
     cfg = case_config("pristine", SHORT + ["debond=[]", "solver.rayleigh_alpha_per_s=200"]
                       + sweep(0.02, 200, 4000))
@@ -251,11 +266,12 @@ def test_numerical_damping_gives_the_highest_mode_its_fraction_of_critical():
 
 
 def test_run_names_what_it_wrote_and_not_an_analysis_it_skipped(tmp_path, capsys):
-    """A record too short for the band around f1: the run stands, the analysis is
-    skipped with its reason, and the closing line names only the files written."""
+    """A record too short for the band around f1 (3 ms: bins 333 Hz apart, none in
+    B1 +/- 10 %): the run stands, the analysis is skipped with its reason, and the
+    closing line names only the files written."""
     from slipdamp.cli import main
 
-    sets = SHORT + [DEBOND] + sweep(0.004, 100, 4000)
+    sets = SHORT + [DEBOND] + sweep(0.003, 100, 4000)
     out = tmp_path / "short"
     assert main(["run", "--case", "pristine", *sum((["--set", s] for s in sets), []),
                  "--out", str(out), "--quiet"]) == 0

@@ -27,6 +27,7 @@ def small_study(mus=(0.3, 1.1), **extra):
     }
 
 
+@pytest.mark.slow
 def test_local_study_runs_compares_and_reuses(tmp_path, capsys):
     """Two cases + pristine on 2 local workers; every case analysed; comparison and figures;
     a second invocation reuses every case; the pristine reference is shared by config hash."""
@@ -56,6 +57,7 @@ def test_local_study_runs_compares_and_reuses(tmp_path, capsys):
     assert {s.status for s in statuses2.values()} == {"skipped"}
 
 
+@pytest.mark.slow
 def test_dask_local_cluster_runs_the_study(tmp_path):
     """The same study through a real dask.distributed LocalCluster (two worker processes)."""
     distributed = pytest.importorskip("dask.distributed")
@@ -79,6 +81,7 @@ def test_dask_local_cluster_runs_the_study(tmp_path):
     assert (tmp_path / "d" / "cases" / statuses["mu=0.5"].hash / "analysis.json").is_file()
 
 
+@pytest.mark.slow
 def test_failed_case_is_reported_and_others_finish(tmp_path, capsys):
     """A case that diverges (time step above the limit) fails with its reason; exit status 1."""
     d = small_study(mus=(0.3,))
@@ -179,6 +182,7 @@ def test_separation_threshold():
     assert s["torsion"].separates  # 10 Hz > max(1 Hz, 1.8 Hz)
 
 
+@pytest.mark.slow
 def test_sigterm_stops_study_and_same_command_resumes(tmp_path):
     """SIGTERM during a study: workers checkpoint, exit 1 with the resume hint, nothing
     claims to be complete that is not; the same command then finishes every case."""
@@ -219,6 +223,7 @@ def test_sigterm_stops_study_and_same_command_resumes(tmp_path):
     assert any(c["status"] == "skipped" for c in final)
 
 
+@pytest.mark.slow
 def test_workers_stop_when_the_study_process_is_killed(tmp_path):
     """SIGKILL of the study process: its workers notice within seconds, checkpoint and exit
     (no orphan goes on computing); the same command then finishes the study."""

@@ -22,6 +22,7 @@ SHORT = [
 ]
 
 
+@pytest.mark.slow
 def test_uff_round_trip(tmp_path, capsys):
     cfg = case_config("pristine", SHORT)
     run(cfg, tmp_path / "r", progress=False)

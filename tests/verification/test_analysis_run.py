@@ -15,6 +15,8 @@ from slipdamp.model import build_model
 from slipdamp.record.results import load
 from slipdamp.solver.explicit import prepare
 
+pytestmark = pytest.mark.slow
+
 
 @pytest.fixture(scope="module")
 def clamped_run(tmp_path_factory):

@@ -278,6 +278,7 @@ def _transient_pair(tmp_path, cfg, interface: str, extra_print: bool = False):
     return rec, _as_recorded(cfg, model, t, u[:, 0, 2], rec["time"]), dat
 
 
+@pytest.mark.slow
 @pytest.mark.ccx
 @requires_ccx
 def test_ccx_transient_pristine_sweep_through_b1(tmp_path):
@@ -296,6 +297,7 @@ def test_ccx_transient_pristine_sweep_through_b1(tmp_path):
     assert np.abs(u_ccx).max() / np.abs(ours).max() == pytest.approx(1.0, abs=0.01)
 
 
+@pytest.mark.slow
 @pytest.mark.ccx
 @requires_ccx
 def test_ccx_contact_follows_the_debonded_sweep(tmp_path):
@@ -304,8 +306,8 @@ def test_ccx_contact_follows_the_debonded_sweep(tmp_path):
     At the element-scale normal penalty 0.1 (the stick cap's default): with the
     default soft normal penalty 0.001, with or without the stick cap softened
     to it, ccx's implicit contact stops with "too many cutbacks" (docs/interop.md).
-    Measured: it runs the whole sweep; load point 0.39 % rms from ours; 13.5 %
-    of the pair samples closed (ours 17.4 %); largest overlap 15 nm (our
+    Measured: it runs the whole sweep; load point 0.58 % rms from ours; 13.5 %
+    of the pair samples closed (ours 9.9 %); largest overlap 15 nm (our
     penalty penetration at the largest pressure, 15 kPa: 4.4 nm).  ccx's open
     limit overlaps by 252 nm with 45 % of the samples closed, and fails both
     checks.  At 1 N the load point hardly feels the contact: the open limit is

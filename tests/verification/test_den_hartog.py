@@ -317,6 +317,7 @@ def test_steady_amplitude_matches_den_hartog(beta, r, gamma_rel):
     assert fde[-1] > 0.9 * w_ext[-1]  # the work put in is dissipated by friction
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("beta, r", CASES)
 def test_converges_to_den_hartog_as_elastic_slip_vanishes(beta, r):
     """The regularisation error scales as sqrt(gamma_crit / X): 100x smaller gamma, 10x error."""

@@ -26,6 +26,8 @@ from slipdamp.model import build_model
 from slipdamp.record import schema
 from slipdamp.solver.explicit import advance, initial_state, prepare
 
+pytestmark = pytest.mark.slow
+
 L, B, H = 0.100, 0.010, 0.002  # m; H is one layer
 E, MU, P0 = 69e9, 0.5, 10.0
 FREQ = 10.0

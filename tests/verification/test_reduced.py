@@ -48,6 +48,7 @@ def test_pristine_run_conserves_energy_exactly(tmp_path):
     assert s["solver_details"]["n_modes"] >= 5
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "name, extra, bracket, steps",
     [
@@ -95,6 +96,7 @@ def test_energy_balance_default_transverse_case(tmp_path):
     assert s["solver_details"]["unconverged_steps"] == 0
 
 
+@pytest.mark.slow
 def test_matches_the_explicit_solver_on_a_short_beam(tmp_path):
     """Short beam, 20 N sweep 300-3000 Hz: explicit and reduced, both with their defaults.
 
