@@ -14,7 +14,7 @@ Prints, for each version and solver, the time spent in its time loop (and
 us/step), and checks on the way that both versions computed the same record
 (bit for bit).  Usage::
 
-    python benchmarks/ab.py /tmp/old/src [--case transverse-20] [--window 0.05]
+    python benchmarks/ab.py /tmp/old/src [--case transverse-20] [--window 0.05] [--set KEY=VALUE]
 """
 
 from __future__ import annotations
@@ -35,11 +35,11 @@ import numpy as np
 class Version:
     """One version of slipdamp and one solver, behind the API that version has."""
 
-    def __init__(self, pkg: str, kind: str, case: str):
+    def __init__(self, pkg: str, kind: str, case: str, sets: list[str]):
         config = importlib.import_module(pkg + ".config")
         model_mod = importlib.import_module(pkg + ".model")
         self.name = pkg
-        self.cfg = config.case_config(case, [f'solver.kind="{kind}"'])
+        self.cfg = config.case_config(case, [*sets, f'solver.kind="{kind}"'])
         self.model = model_mod.build_model(self.cfg)
         solver = importlib.import_module(pkg + ".solver")
         if hasattr(solver, "get_solver"):  # a Solver object; grid and chunks named
@@ -94,6 +94,8 @@ def main() -> None:
     ap.add_argument("--window", type=float, default=0.05, help="reduced: s simulated per window")
     ap.add_argument("--explicit-samples", type=int, default=40, help="explicit: samples a window")
     ap.add_argument("--explicit-windows", type=int, default=10)
+    ap.add_argument("--set", action="append", default=[], help="KEY=VALUE override, repeatable")
+    ap.add_argument("--skip-explicit", action="store_true")
     ap.add_argument("--skip-reduced", action="store_true")
     args = ap.parse_args()
     if not (args.old / "slipdamp" / "__init__.py").is_file():
@@ -105,16 +107,17 @@ def main() -> None:
                         ignore=shutil.ignore_patterns("__pycache__"))
         sys.path.insert(0, tmp)
         pkgs = ("slipdamp_old", "slipdamp")
-        explicit = [Version(p, "explicit", args.case) for p in pkgs]
-        same_e = _interleave(explicit, args.explicit_samples, args.explicit_windows)
-        for v in explicit:
-            print(f"explicit {v.name:13s} {1e6 * v.loop_s / v.steps:7.1f} us/step "
-                  f"({v.steps} steps)")
-        print(f"explicit: records identical: {same_e}; ratio old / new "
-              f"{explicit[0].loop_s / explicit[1].loop_s:.3f}")
+        if not args.skip_explicit:
+            explicit = [Version(p, "explicit", args.case, args.set) for p in pkgs]
+            same_e = _interleave(explicit, args.explicit_samples, args.explicit_windows)
+            for v in explicit:
+                print(f"explicit {v.name:13s} {1e6 * v.loop_s / v.steps:7.1f} us/step "
+                      f"({v.steps} steps)")
+            print(f"explicit: records identical: {same_e}; ratio old / new "
+                  f"{explicit[0].loop_s / explicit[1].loop_s:.3f}")
         if args.skip_reduced:
             return
-        reduced = [Version(p, "reduced", args.case) for p in pkgs]
+        reduced = [Version(p, "reduced", args.case, args.set) for p in pkgs]
         win = max(1, round(args.window * reduced[0].sample_rate))
         same_r = _interleave(reduced, win, None)
         for v in reduced:

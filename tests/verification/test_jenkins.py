@@ -87,8 +87,9 @@ class Pair:
         self.u[3] = x
         self.u[4] = y
         self.v[3:6] = velocity
-        capped = contact_step(self.u, self.v, self.iface, self.hist, self.f, self.now)
-        book_work(0, self.now, AREA, self.hist, self.work, self.fde)
+        capped = contact_step(self.u, self.v, self.iface, self.hist, self.f, self.now,
+                              np.zeros(1))
+        book_work(self.now, self.iface.area, self.hist, self.work, self.fde)
         now = self.now
         return (
             self.f.copy(),

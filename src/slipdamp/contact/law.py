@@ -104,7 +104,7 @@ class PairHistory(NamedTuple):
     g_e2: np.ndarray  #: along t2 (m)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def pair_values(n):
     """Zeroed :class:`PairValues` of ``n`` pairs."""
     return PairValues(
@@ -119,7 +119,7 @@ def pair_history(n: int) -> PairHistory:
     return PairHistory(*(np.zeros(n) for _ in PairHistory._fields))
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def pair_law(gn, gt1, gt2, ge1, ge2, gtp1, gtp2, speed, eps_n, eps_t_max, law):
     """The law of one pair in its local frame (see the module docstring).
 
@@ -156,11 +156,11 @@ def pair_law(gn, gt1, gt2, ge1, ge2, gtp1, gtp2, speed, eps_n, eps_t_max, law):
     return pn, s1, s2, g1, g2, SLIP, capped, s1 * (e1 - g1) + s2 * (e2 - g2)
 
 
-@numba.njit(cache=True, inline="always")
-def pair_tangent(gn, gt1, gt2, ge1, ge2, gtp1, gtp2, speed, eps_n, eps_t_max, law, out):
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def pair_tangent(gn, gt1, gt2, ge1, ge2, gtp1, gtp2, speed, eps_n, eps_t_max, law, out, p):
     """Derivatives of (p_N, tau_1, tau_2) of :func:`pair_law` by (g_N, g_T1, g_T2).
 
-    ``out`` (3, 3) receives d(p_N, tau_1, tau_2) / d(g_N, g_T1, g_T2) (Pa/m),
+    ``out[p]`` ((n, 3, 3) array) receives d(p_N, tau_1, tau_2) / d(g_N, g_T1, g_T2) (Pa/m),
     the consistent tangent of the return mapping:
 
     * open: 0;  p_N = -eps_N g_N: dp_N/dg_N = -eps_N;
@@ -173,10 +173,10 @@ def pair_tangent(gn, gt1, gt2, ge1, ge2, gtp1, gtp2, speed, eps_n, eps_t_max, la
     """
     for i in range(3):
         for j in range(3):
-            out[i, j] = 0.0
+            out[p, i, j] = 0.0
     if gn >= 0.0:
         return
-    out[0, 0] = -eps_n
+    out[p, 0, 0] = -eps_n
     e1 = ge1 + gt1 - gtp1
     e2 = ge2 + gt2 - gtp2
     pn = -eps_n * gn
@@ -191,62 +191,67 @@ def pair_tangent(gn, gt1, gt2, ge1, ge2, gtp1, gtp2, speed, eps_n, eps_t_max, la
         dkt = 0.0
     norm = kt * math.sqrt(e1 * e1 + e2 * e2)
     if norm <= limit:
-        out[1, 0] = dkt * e1
-        out[2, 0] = dkt * e2
-        out[1, 1] = kt
-        out[2, 2] = kt
+        out[p, 1, 0] = dkt * e1
+        out[p, 2, 0] = dkt * e2
+        out[p, 1, 1] = kt
+        out[p, 2, 2] = kt
         return
     r = math.sqrt(e1 * e1 + e2 * e2)
     n1 = e1 / r
     n2 = e2 / r
     c = limit / r
-    out[1, 0] = -mu * eps_n * n1
-    out[2, 0] = -mu * eps_n * n2
-    out[1, 1] = c * (1.0 - n1 * n1)
-    out[1, 2] = -c * n1 * n2
-    out[2, 1] = -c * n1 * n2
-    out[2, 2] = c * (1.0 - n2 * n2)
+    out[p, 1, 0] = -mu * eps_n * n1
+    out[p, 2, 0] = -mu * eps_n * n2
+    out[p, 1, 1] = c * (1.0 - n1 * n1)
+    out[p, 1, 2] = -c * n1 * n2
+    out[p, 2, 1] = -c * n1 * n2
+    out[p, 2, 2] = c * (1.0 - n2 * n2)
 
 
-@numba.njit(cache=True, inline="always")
-def evaluate_pair(p, gn, gt1, gt2, speed, iface, hist, now):
-    """Run :func:`pair_law` for pair ``p`` against its history; store the result in ``now``."""
-    pn, s1, s2, e1, e2, st, cap, w = pair_law(
-        gn, gt1, gt2, hist.g_e1[p], hist.g_e2[p], hist.g_t1[p], hist.g_t2[p], speed,
-        iface.eps_n[p], iface.eps_t_max[p], iface.law,
-    )
-    now.g_n[p] = gn
-    now.g_t1[p] = gt1
-    now.g_t2[p] = gt2
-    now.p_n[p] = pn
-    now.tau1[p] = s1
-    now.tau2[p] = s2
-    now.g_e1[p] = e1
-    now.g_e2[p] = e2
-    now.work[p] = w
-    now.capped[p] = cap
-    now.state[p] = st
+@numba.njit(cache=True, error_model="numpy")
+def evaluate_law(now, speed, eps_n, eps_t_max, law, hist):
+    """Run :func:`pair_law` for every pair against its history.
+
+    ``now`` (:class:`PairValues`) holds each pair's g_N, g_T1, g_T2 on entry and
+    receives the law's values; ``speed`` (n,) is each pair's relative
+    tangential speed (m/s); eps_N, eps_T,max (n,) and the :class:`FrictionLaw`
+    are those of :class:`Interface`.  One call runs every pair: a compiled call
+    per pair that takes the NamedTuples costs several times the law itself.
+    """
+    # the arrays taken out of the NamedTuples once: an attribute read inside the loop
+    # costs a reference count increment and decrement per pair
+    g_n, g_t1, g_t2 = now.g_n, now.g_t1, now.g_t2
+    p_n, tau1, tau2, g_e1, g_e2 = now.p_n, now.tau1, now.tau2, now.g_e1, now.g_e2
+    work, capped, state = now.work, now.capped, now.state
+    h_e1, h_e2, h_t1, h_t2 = hist.g_e1, hist.g_e2, hist.g_t1, hist.g_t2
+    for p in range(eps_n.shape[0]):
+        pn, s1, s2, e1, e2, st, cap, w = pair_law(
+            g_n[p], g_t1[p], g_t2[p], h_e1[p], h_e2[p], h_t1[p], h_t2[p], speed[p], eps_n[p],
+            eps_t_max[p], law,
+        )
+        p_n[p] = pn
+        tau1[p] = s1
+        tau2[p] = s2
+        g_e1[p] = e1
+        g_e2[p] = e2
+        work[p] = w
+        capped[p] = cap
+        state[p] = st
 
 
-@numba.njit(cache=True)
-def contact_step(u, v, iface, hist, f, now):
+@numba.njit(cache=True, error_model="numpy")
+def contact_step(u, v, iface, hist, f, now, speed):
     """Evaluate every pair at the displacements ``u`` (and half-step velocities ``v``).
 
     The law runs against the pairs' history ``hist`` (:class:`PairHistory`,
     read only: :func:`book_work` commits); its values go to ``now``
-    (:class:`PairValues`) and the contact forces to ``f`` (only pair dofs are
-    written: they are overwritten, not accumulated).  Returns the number of
-    pairs whose stick stiffness was capped.
+    (:class:`PairValues`), the pairs' relative tangential speeds to ``speed``
+    (m/s) and the contact forces to ``f`` (only pair dofs are written: they are
+    overwritten, not accumulated).  Returns the number of pairs whose stick
+    stiffness was capped.
     """
     n_pairs = iface.lower.shape[0]
     lower, upper, normal, t1, t2 = iface.lower, iface.upper, iface.normal, iface.t1, iface.t2
-    for p in range(n_pairs):
-        a = 3 * lower[p]
-        b = 3 * upper[p]
-        for c in range(3):
-            f[a + c] = 0.0
-            f[b + c] = 0.0
-    capped = 0
     for p in range(n_pairs):
         a = 3 * lower[p]
         b = 3 * upper[p]
@@ -263,11 +268,22 @@ def contact_step(u, v, iface, hist, f, now):
             gt2 += d * t2[p, c]
             vt1 += dv * t1[p, c]
             vt2 += dv * t2[p, c]
-        evaluate_pair(p, gn, gt1, gt2, math.sqrt(vt1 * vt1 + vt2 * vt2), iface, hist, now)
+            f[a + c] = 0.0
+            f[b + c] = 0.0
+        now.g_n[p] = gn
+        now.g_t1[p] = gt1
+        now.g_t2[p] = gt2
+        speed[p] = math.sqrt(vt1 * vt1 + vt2 * vt2)
+    evaluate_law(now, speed, iface.eps_n, iface.eps_t_max, iface.law, hist)
+    capped = 0
+    area = iface.area
+    for p in range(n_pairs):
         capped += now.capped[p]
         if now.state[p] == OPEN:
             continue
-        A = iface.area[p]
+        a = 3 * lower[p]
+        b = 3 * upper[p]
+        A = area[p]
         pn, s1, s2 = now.p_n[p], now.tau1[p], now.tau2[p]
         for c in range(3):
             fc = A * (pn * normal[p, c] - s1 * t1[p, c] - s2 * t2[p, c])
@@ -276,49 +292,53 @@ def contact_step(u, v, iface, hist, f, now):
     return capped
 
 
-@numba.njit(cache=True, inline="always")
-def book_work(p, now, area, hist, work, fde_pair):
-    """Book the work of pair ``p``'s contact forces over one increment and commit it (J).
+@numba.njit(cache=True, error_model="numpy")
+def book_work(now, area, hist, work, fde_pair):
+    """Book the work of every pair's contact forces over one increment and commit it (J).
 
-    Trapezoidal, like the integrators' own energy, between the pair's
-    history ``hist`` and its values ``now`` (:class:`PairValues`), which then
-    become its history.  Normal: the absorbed work goes to
-    ``work[NORMAL_WORK]`` (its difference to the stored normal penalty energy
-    is the open/close discretisation error).  Tangential: the absorbed work
-    not stored in the elastic slip is the FDE in slip increments
-    (``work[FDE]``, ``fde_pair[p]``) and the stick loss of the
-    pressure-dependent stick stiffness otherwise (``work[STICK_LOSS]``).
-    Capped pair-steps are counted in ``work[CAPPED]``.
+    Trapezoidal, like the integrators' own energy, between the pairs' history
+    ``hist`` and their values ``now`` (:class:`PairValues`), which then become
+    their history.  Normal: the absorbed work goes to ``work[NORMAL_WORK]`` (its
+    difference to the stored normal penalty energy is the open/close
+    discretisation error).  Tangential: the absorbed work not stored in the
+    elastic slip is the FDE in slip increments (``work[FDE]``, ``fde_pair[p]``)
+    and the stick loss of the pressure-dependent stick stiffness otherwise
+    (``work[STICK_LOSS]``).  Capped pair-steps are counted in ``work[CAPPED]``.
+
+    ``area`` (n,) is the pairs' tributary area (m^2).  One call books every
+    pair, in pair order: a compiled call per pair that takes the NamedTuples
+    costs about 60 times the arithmetic.
     """
-    gn, gt1, gt2 = now.g_n[p], now.g_t1[p], now.g_t2[p]
-    ge1, ge2 = now.g_e1[p], now.g_e2[p]
-    fn = area * now.p_n[p]
-    f1 = area * now.tau1[p]
-    f2 = area * now.tau2[p]
-    e_el = 0.5 * (f1 * ge1 + f2 * ge2)
-    work[NORMAL_WORK] -= 0.5 * (hist.f_n[p] + fn) * (gn - hist.g_n[p])
-    w_t = 0.5 * (hist.f_t1[p] + f1) * (gt1 - hist.g_t1[p]) + 0.5 * (hist.f_t2[p] + f2) * (
-        gt2 - hist.g_t2[p]
-    )
-    d_w = w_t - (e_el - hist.e_elastic[p])
-    if now.state[p] == SLIP:
-        work[FDE] += d_w
-        fde_pair[p] += d_w
-    else:
-        work[STICK_LOSS] += d_w
-    work[CAPPED] += now.capped[p]
-    hist.g_n[p] = gn
-    hist.g_t1[p] = gt1
-    hist.g_t2[p] = gt2
-    hist.f_n[p] = fn
-    hist.f_t1[p] = f1
-    hist.f_t2[p] = f2
-    hist.e_elastic[p] = e_el
-    hist.g_e1[p] = ge1
-    hist.g_e2[p] = ge2
+    for p in range(area.shape[0]):
+        gn, gt1, gt2 = now.g_n[p], now.g_t1[p], now.g_t2[p]
+        ge1, ge2 = now.g_e1[p], now.g_e2[p]
+        fn = area[p] * now.p_n[p]
+        f1 = area[p] * now.tau1[p]
+        f2 = area[p] * now.tau2[p]
+        e_el = 0.5 * (f1 * ge1 + f2 * ge2)
+        work[NORMAL_WORK] -= 0.5 * (hist.f_n[p] + fn) * (gn - hist.g_n[p])
+        w_t = 0.5 * (hist.f_t1[p] + f1) * (gt1 - hist.g_t1[p]) + 0.5 * (hist.f_t2[p] + f2) * (
+            gt2 - hist.g_t2[p]
+        )
+        d_w = w_t - (e_el - hist.e_elastic[p])
+        if now.state[p] == SLIP:
+            work[FDE] += d_w
+            fde_pair[p] += d_w
+        else:
+            work[STICK_LOSS] += d_w
+        work[CAPPED] += now.capped[p]
+        hist.g_n[p] = gn
+        hist.g_t1[p] = gt1
+        hist.g_t2[p] = gt2
+        hist.f_n[p] = fn
+        hist.f_t1[p] = f1
+        hist.f_t2[p] = f2
+        hist.e_elastic[p] = e_el
+        hist.g_e1[p] = ge1
+        hist.g_e2[p] = ge2
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def penalty_energy(now, iface):
     """Energy in the penalty springs at ``now`` (J): sum A (p_N^2 / (2 eps_N) + tau . g_e / 2)."""
     e = 0.0
@@ -332,7 +352,7 @@ def penalty_energy(now, iface):
     return e
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def committed_penalty_energy(hist, iface):
     """Energy in the penalty springs from the pairs' history (J), the same sum as
     :func:`penalty_energy` from the committed forces: A p_N^2 / (2 eps_N) + e_elastic."""

@@ -60,7 +60,7 @@ def sweep_rate_oct_per_s(f_start: float, f_end: float, duration: float) -> float
     return math.log2(f_end / f_start) / duration
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def force(t: float, exc: Excitation) -> float:
     """Force s(t) in N of the :class:`Excitation` ``exc`` at time ``t`` (s).
 

@@ -21,7 +21,7 @@ pressure_channel = numba.njit(inline="always")(schema.pressure_channel)
 SUBNORMAL_FLUSH = 1e-200
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def antialias_step(x, sos, zi, y):
     """y = the anti-alias filtered x for every channel, one step.
 

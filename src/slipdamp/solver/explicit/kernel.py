@@ -134,7 +134,7 @@ def new_arrays(n_dofs: int, n_pairs: int, zi: np.ndarray, hist: PairHistory) -> 
     )
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def _row_product(indptr, indices, block_id, table, x, i):
     """Block row i of K times x: (K x)_3i..3i+2 with ``table`` flat (n_distinct * 9)."""
     f0 = 0.0
@@ -152,7 +152,7 @@ def _row_product(indptr, indices, block_id, table, x, i):
     return f0, f1, f2
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def _row_products(indptr, indices, block_id, table, u, v, vbar, c_v, c_bar, i):
     """Block row i of K u and of K (c_v v - c_bar vbar) in one pass over the row's blocks."""
     f0 = 0.0
@@ -180,7 +180,7 @@ def _row_products(indptr, indices, block_id, table, u, v, vbar, c_v, c_bar, i):
     return f0, f1, f2, g0, g1, g2
 
 
-@numba.njit(parallel=True, cache=True)
+@numba.njit(parallel=True, cache=True, error_model="numpy")
 def _advance(ops, u, v, u_new, v_new, rhs, vbar, dt):
     """One central-difference update of all nodes, in parallel over block rows.
 
@@ -230,7 +230,7 @@ def _advance(ops, u, v, u_new, v_new, rhs, vbar, dt):
     return se, ke, e_visc, e_half
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def _channels(F, u, v, v_new, load, iface, now, x):
     """The recorded signals at u_n, v_n (record/schema.py's layout) into ``x``."""
     n_pairs = iface.area.shape[0]
@@ -246,7 +246,7 @@ def _channels(F, u, v, v_new, load, iface, now, x):
         x[pressure_channel(n_pairs, p)] = now.p_n[p]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def run_chunk(n_samples, steps_per_sample, dt, step0, ops, load, iface, sos, st, rec):
     """Advance ``n_samples`` output samples; return (status, samples done).
 
@@ -268,6 +268,7 @@ def run_chunk(n_samples, steps_per_sample, dt, step0, ops, load, iface, sos, st,
     f_c = np.zeros(n_dofs)
     rhs = np.empty(n_dofs)
     now = pair_values(n_pairs)
+    speed = np.zeros(n_pairs)
     x = np.zeros(rec.filtered.shape[1])
     y = np.zeros(rec.filtered.shape[1])
     counts = np.zeros(rec.counts.shape[1], dtype=np.int64)
@@ -278,9 +279,9 @@ def run_chunk(n_samples, steps_per_sample, dt, step0, ops, load, iface, sos, st,
         counts[:] = 0
         for k in range(steps_per_sample):
             t = step * dt
-            contact_step(cu, cv, iface, hist, f_c, now)
+            contact_step(cu, cv, iface, hist, f_c, now, speed)
+            book_work(now, iface.area, hist, work, st.fde_pair)
             for p in range(n_pairs):
-                book_work(p, now, iface.area[p], hist, work, st.fde_pair)
                 counts[now.state[p]] += 1
             F = force(t, load.exc)
             for d in range(n_dofs):

@@ -40,7 +40,7 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-from ...contact.law import PairValues, evaluate_pair, pair_tangent, pair_values
+from ...contact.law import PairValues, evaluate_law, pair_tangent, pair_values
 from ...contact.states import OPEN, SLIP
 from . import lapack
 
@@ -109,20 +109,20 @@ class Factors(NamedTuple):
     row_v: np.ndarray  #: (3 n, 3) for unknown i of K: its column of V_p
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def new_trial(n):
     """Zeroed :class:`Trial` of ``n`` pairs."""
     return Trial(np.zeros(3 * n), np.zeros((n, 3, 3)), pair_values(n), np.zeros(n, np.int64))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def new_scratch(n):
     """Zeroed :class:`NewtonScratch` of ``n`` pairs."""
     m = 3 * n
     return NewtonScratch(np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def new_factors(n):
     """Empty :class:`Factors` for ``n`` pairs (invalid: the first step factorises)."""
     m = 3 * n
@@ -145,13 +145,13 @@ def new_factors(n):
     )
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def invalidate(fac):
     """Make the next Newton step refactorise."""
     fac.valid[0] = 0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def evaluate(g, hist, speed, iface, trial):
     """Contact law of every pair at local relative displacements ``g``.
 
@@ -162,27 +162,29 @@ def evaluate(g, hist, speed, iface, trial):
     """
     n = iface.area.shape[0]
     lam, D, now = trial.lam, trial.D, trial.values
-    T = np.empty((3, 3))
     for p in range(n):
-        gn = g[3 * p]
-        gt1 = g[3 * p + 1]
-        gt2 = g[3 * p + 2]
-        evaluate_pair(p, gn, gt1, gt2, speed[p], iface, hist, now)
-        A = iface.area[p]
+        now.g_n[p] = g[3 * p]
+        now.g_t1[p] = g[3 * p + 1]
+        now.g_t2[p] = g[3 * p + 2]
+    evaluate_law(now, speed, iface.eps_n, iface.eps_t_max, iface.law, hist)
+    area, law = iface.area, iface.law
+    for p in range(n):
+        A = area[p]
         lam[3 * p] = A * now.p_n[p]
         lam[3 * p + 1] = -A * now.tau1[p]
         lam[3 * p + 2] = -A * now.tau2[p]
         if now.state[p] == OPEN:
             continue
-        pair_tangent(gn, gt1, gt2, hist.g_e1[p], hist.g_e2[p], hist.g_t1[p], hist.g_t2[p],
-                     speed[p], iface.eps_n[p], iface.eps_t_max[p], iface.law, T)
+        pair_tangent(now.g_n[p], now.g_t1[p], now.g_t2[p], hist.g_e1[p], hist.g_e2[p],
+                     hist.g_t1[p], hist.g_t2[p], speed[p], iface.eps_n[p], iface.eps_t_max[p],
+                     law, D, p)
         for j in range(3):
-            D[p, 0, j] = A * T[0, j]
-            D[p, 1, j] = -A * T[1, j]
-            D[p, 2, j] = -A * T[2, j]
+            D[p, 0, j] = A * D[p, 0, j]
+            D[p, 1, j] = -A * D[p, 1, j]
+            D[p, 2, j] = -A * D[p, 2, j]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def add_w(W, idx, closed, f, out, scale):
     """out += scale W f on every row, for f non-zero on the closed pairs' rows only.
 
@@ -199,7 +201,7 @@ def add_w(W, idx, closed, f, out, scale):
                 out[i] += wrow[i] * c
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def _clear_open_tangential(st, v):
     """Zero an open pair's tangential rows (they do not enter the law)."""
     for p in range(st.shape[0]):
@@ -208,7 +210,7 @@ def _clear_open_tangential(st, v):
             v[3 * p + 2] = 0.0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def residual(W, g_hat, g, trial, r, t):
     """r = g - g_hat - W lambda on the rows that matter: all three of a closed pair,
     the normal one of an open pair (its tangential rows do not enter the law;
@@ -239,7 +241,7 @@ def residual(W, g_hat, g, trial, r, t):
     return res, r2, c
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def _same_pattern(st, fac):
     """True if the stored factors belong to this open/stick/slip pattern."""
     if fac.valid[0] == 0:
@@ -250,7 +252,7 @@ def _same_pattern(st, fac):
     return True
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _split(D, p, state, U, V):
     """D_p = U_p V^T with the fewest columns (U into U[p], V (3, 3)); returns their number.
 
@@ -293,7 +295,7 @@ def _split(D, p, state, U, V):
     return 3
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _refactor(W, trial, closed, fac):
     """Split the closed pairs' tangents, build K = I - V^T W U and LU-factorise it.
 
@@ -353,7 +355,7 @@ def _refactor(W, trial, closed, fac):
     lapack.factor(K, k, fac.pivots, fac.ints)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _direction(W, r, trial, closed, dg, dl, fac, chord):
     """Newton direction with the stored factors: d = -r + W dl,  K z = -V^T r.
 
@@ -412,7 +414,7 @@ def _direction(W, r, trial, closed, dg, dl, fac, chord):
     _clear_open_tangential(st, dg)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def newton(W, g_hat, g, iface, hist, speed, opts, trial, scratch, fac, stats):
     """Solve g = g_hat + W lambda(g) from the initial guess in ``g``.
 

@@ -136,7 +136,7 @@ class Workspace(NamedTuple):
     yf: np.ndarray  #: filtered channels
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def commit(trial, y, iface, hist, speed, pstate, dt, fde_pair, work, counts):
     """Accept the pair states of a converged step and book their work (contact/law.py).
 
@@ -152,12 +152,12 @@ def commit(trial, y, iface, hist, speed, pstate, dt, fde_pair, work, counts):
         d1 = now.g_t1[p] - hist.g_t1[p]
         d2 = now.g_t2[p] - hist.g_t2[p]
         speed[p] = math.sqrt(d1 * d1 + d2 * d2) / dt
-        book_work(p, now, iface.area[p], hist, work, fde_pair)
         counts[s] += 1
         pstate[p] = s
+    book_work(now, iface.area, hist, work, fde_pair)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def channels(iface, phi, y, hist, x):
     """Recorded signals at the last midpoint (record/schema.py's layout) into ``x``;
     the output velocity is left for the caller."""
@@ -174,7 +174,7 @@ def channels(iface, phi, y, hist, x):
         x[pressure_channel(n, p)] = hist.f_n[p] / iface.area[p]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def static_energy(r_y, phi, n_f):
     """1/2 phi^T R_f phi over the non-zero forces (J)."""
     e = 0.0
@@ -189,13 +189,15 @@ def static_energy(r_y, phi, n_f):
     return e
 
 
-@numba.njit(cache=True)
-def _midpoint(dt, t_mid, exc, ops, iface, opts, st, ws):
-    """Predictor and interface solve of one step of length ``dt`` (nothing committed).
+@numba.njit(cache=True, error_model="numpy")
+def _predict(dt, t_mid, exc, ops, iface, st, ws):
+    """Predictor of one step of length ``dt``: the midpoint without the pair forces.
 
     Leaves ws.qhat, ws.r (modes), ws.y_new (outputs without pair forces),
-    ws.trial (the law at the midpoint: forces, values, closed pairs); returns
-    F(t_mid) and the number of closed pairs.
+    ws.g_hat (pair displacements without them) and the interface solve's
+    initial guess in ws.g; returns F(t_mid).  (No compiled calls here: a
+    function that makes one keeps numba's reference counting of every array
+    it is given, several atomic operations per array and step.)
     """
     q, qd, phi, pstate, dphi = st.q, st.qd, st.phi, st.pstate, st.dphi
     omega2, cdamp, h, W = ops.omega2, ops.cdamp, ops.h, ops.W
@@ -220,7 +222,7 @@ def _midpoint(dt, t_mid, exc, ops, iface, opts, st, ws):
         for i in range(n_y):
             y_new[i] += mode[i] * c
     if n == 0:
-        return F, 0
+        return F
     # initial guess: the forces of the pairs closed at the last midpoint extrapolated
     # from the last two, g = g_hat + W_.was (phi + dphi) = g_hat + 2 W phi - W phi_prev
     # + W_.opened phi_prev (a pair open at the last midpoint contributes nothing)
@@ -238,12 +240,10 @@ def _midpoint(dt, t_mid, exc, ops, iface, opts, st, ws):
                 wrow = W[3 * p + j]
                 for i in range(m):
                     g[i] += wrow[i] * f
-    closed = newton(W, g_hat, g, iface, st.hist, st.speed, opts, ws.trial, ws.scratch, ws.fac,
-                    st.stats)
-    return F, closed
+    return F
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def _row_with_forces(d_y, y_new, phi, idx, closed, i, y):
     """y[i] = y_new[i] + D_Y[i, closed pairs] phi."""
     row = d_y[i]
@@ -254,7 +254,7 @@ def _row_with_forces(d_y, y_new, phi, idx, closed, i, y):
     y[i] = v
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _accept(F, closed, ops, st, ws):
     """Take the midpoint solution: forces, outputs, external work of the static part.
 
@@ -310,7 +310,7 @@ def _accept(F, closed, ops, st, ws):
     return s_load, s_f0, s_out
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _contact_displacements(W, phi, dphi, ws):
     """ws.w_phi, ws.w_phi_prev = W phi, W (phi - dphi): the pair forces' share of g at
     the last two midpoints."""
@@ -330,7 +330,7 @@ def _contact_displacements(W, phi, dphi, ws):
             w0[i] += wrow[i] * f0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _modes_to_end(dt, ops, st, ws):
     """q_n+1 = 2 q_mid - q_n, q'_n+1 = 2 q'_mid - q'_n; modal external and viscous work."""
     q, qd, phi, acc = st.q, st.qd, st.phi, st.acc
@@ -348,7 +348,7 @@ def _modes_to_end(dt, ops, st, ws):
         qd[i] = 2.0 * v_mid - qd[i]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _channels_at_step(t_n, dt, s_out, s_out_old, exc, ops, iface, st, ws):
     """The recorded signals at t_n into ws.x: the contact channels the mean of the
     midpoints on either side (ws.x_old holds the earlier one), the output's
@@ -369,7 +369,7 @@ def _channels_at_step(t_n, dt, s_out, s_out_old, exc, ops, iface, st, ws):
     x[schema.CH_VELOCITY] = v_mod + (s_out - s_out_old) / dt
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _modal_energies(ops, st):
     """KE = 1/2 sum q'^2 and the modal part of SE, 1/2 sum omega^2 q^2 (J)."""
     q, qd = st.q, st.qd
@@ -381,7 +381,7 @@ def _modal_energies(ops, st):
     return ke, se
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def new_workspace(n, n_m, n_y, n_channels):
     """Scratch arrays of one chunk (interface_solve.py's and the step's)."""
     m = 3 * n
@@ -404,7 +404,7 @@ def new_workspace(n, n_m, n_y, n_channels):
     )
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def run_chunk(n_samples, steps_per_sample, dt, step0, exc, ops, iface, opts, sos, st, rec):
     """Advance ``n_samples`` output samples; return (status, samples done).
 
@@ -441,7 +441,11 @@ def run_chunk(n_samples, steps_per_sample, dt, step0, exc, ops, iface, opts, sos
             w_static_old = acc[W_STATIC]
             s_out_old = acc[S_OUT]
             channels(iface, phi, st.y, st.hist, ws.x_old)
-            F, closed = _midpoint(dt, t_n + 0.5 * dt, exc, ops, iface, opts, st, ws)
+            F = _predict(dt, t_n + 0.5 * dt, exc, ops, iface, st, ws)
+            closed = 0
+            if n > 0:
+                closed = newton(ops.W, ws.g_hat, ws.g, iface, st.hist, st.speed, opts, ws.trial,
+                                ws.scratch, ws.fac, st.stats)
             s_load, s_f0, s_out = _accept(F, closed, ops, st, ws)
             if n > 0:
                 commit(ws.trial, st.y, iface, st.hist, st.speed, st.pstate, dt, st.fde_pair,
@@ -475,7 +479,7 @@ def run_chunk(n_samples, steps_per_sample, dt, step0, exc, ops, iface, opts, sos
     return OK, n_samples
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def static_solve(d_static, iface, opts, st):
     """Static equilibrium y = D_static phi with the pair forces from the law.
 

@@ -43,7 +43,7 @@ _dgetrs = types.ExternalFunction(
 )
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def factor(a, n, ipiv, ints):
     """LU-factorise (partial pivoting) the leading n x n block of the column-major ``a``.
 
@@ -61,7 +61,7 @@ def factor(a, n, ipiv, ints):
     return ints[2]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def solve(a, n, ipiv, b, ints, chars):
     """Solve with the factors of :func:`factor`: b <- A^-1 b for the column-major A in ``a``.
 
