@@ -1,0 +1,265 @@
+"""Nonlinear elements of a :class:`~slipdamp.nonlinear.system.System`.
+
+Each element acts on a local relative displacement u = Q x (Q an n-vector for
+a 1-D element, a 3 x n map for a contact pair, the Q/T convention of NLvib and
+tmdsimpy) and returns its internal force f(u, history) through Q^T, so that
+the equation of motion reads
+
+    M x'' + C x' + K x + sum_e Q_e^T f_e = f_ext .
+
+An element object holds ``count`` instances of ``width`` components each; Q
+stacks their rows instance by instance.  The history of each instance is a
+small state vector; :meth:`step` is one increment of the law (a quasi-static
+load step, or one time sample of the AFT march) with the derivatives of the
+force and of the new state by u and by the old state, which the AFT
+(aft.py) chains into the exact Jacobian of the periodic forces.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple, Protocol
+
+import numpy as np
+
+from ..contact.law import FrictionLaw
+
+#: :meth:`stick_state` moves a history this fraction inside the slip limit
+STICK_MARGIN = 1e-9
+
+
+class Step(NamedTuple):
+    """One increment of an element's law for all its instances."""
+
+    f: np.ndarray  #: (count, width) forces
+    state: np.ndarray  #: (count, n_state) new history
+    f_u: np.ndarray  #: (count, width, width) df/du
+    f_s: np.ndarray  #: (count, width, n_state) df/d(old state)
+    s_u: np.ndarray  #: (count, n_state, width) d(new state)/du
+    s_s: np.ndarray  #: (count, n_state, n_state) d(new state)/d(old state)
+
+
+class Element(Protocol):
+    """What the AFT, the Newton solvers and QSMA ask of an element."""
+
+    Q: np.ndarray  #: (count x width, n) local displacement map
+    width: int  #: components per instance
+    n_state: int  #: history values per instance
+
+    @property
+    def count(self) -> int: ...
+
+    def initial_state(self) -> np.ndarray:
+        """(count, n_state) history of the unloaded element."""
+        ...
+
+    def step(self, u: np.ndarray, state: np.ndarray) -> Step:
+        """The law at local displacements ``u`` (count, width) from ``state``."""
+        ...
+
+    def stick_state(self, u: np.ndarray, state: np.ndarray) -> np.ndarray:
+        """A history from which ``u`` is reached in stick: the converged state
+        of an instance that slipped to ``u`` sits exactly at the slip limit,
+        where a vibration about it reverses the slip (the stuck tangent)."""
+        ...
+
+
+def _rows(q, n_rows_per: int) -> np.ndarray:
+    q = np.atleast_2d(np.asarray(q, dtype=float))
+    if q.shape[0] % n_rows_per:
+        raise ValueError(f"Q has {q.shape[0]} rows, not a multiple of {n_rows_per}")
+    return q
+
+
+class Jenkins:
+    """Spring kt (N/m) in series with a Coulomb slider of slip force fs (N).
+
+    State w, the slider's position: f = kt (u - w) while |kt (u - w)| <= fs
+    (stick), f = fs sign(kt (u - w)) and w = u - f / kt otherwise (slip).
+    ``q`` is an n-vector, or an (m, n) array for m elements; kt and fs are
+    scalars or m-vectors.
+    """
+
+    width = 1
+    n_state = 1
+
+    def __init__(self, q, kt, fs):
+        self.Q = _rows(q, 1)
+        m = self.Q.shape[0]
+        self.kt = np.broadcast_to(np.asarray(kt, dtype=float), (m,)).copy()
+        self.fs = np.broadcast_to(np.asarray(fs, dtype=float), (m,)).copy()
+        if np.any(self.kt <= 0) or np.any(self.fs < 0):
+            raise ValueError("Jenkins: kt must be positive and fs non-negative")
+
+    @property
+    def count(self) -> int:
+        return self.Q.shape[0]
+
+    def initial_state(self) -> np.ndarray:
+        return np.zeros((self.count, 1))
+
+    def stick_state(self, u, state):
+        return u - (1.0 - STICK_MARGIN) * (u - state)
+
+    def step(self, u, state) -> Step:
+        u, w = u[:, 0], state[:, 0]
+        trial = self.kt * (u - w)
+        stick = np.abs(trial) <= self.fs
+        f = np.where(stick, trial, np.sign(trial) * self.fs)
+        w_new = np.where(stick, w, u - f / self.kt)
+        one = np.ones_like(u)
+        kt_st = np.where(stick, self.kt, 0.0)
+        return Step(
+            f=f[:, None],
+            state=w_new[:, None],
+            f_u=kt_st[:, None, None],
+            f_s=-kt_st[:, None, None],
+            s_u=np.where(stick, 0.0, one)[:, None, None],
+            s_s=np.where(stick, one, 0.0)[:, None, None],
+        )
+
+
+class UnilateralSpring:
+    """Spring k (N/m) that engages past a gap (m): f = k (u - gap) when u > gap,
+    else 0.  A negative gap is a preloaded spring.  ``q`` as for :class:`Jenkins`."""
+
+    width = 1
+    n_state = 0
+
+    def __init__(self, q, k, gap=0.0):
+        self.Q = _rows(q, 1)
+        m = self.Q.shape[0]
+        self.k = np.broadcast_to(np.asarray(k, dtype=float), (m,)).copy()
+        self.gap = np.broadcast_to(np.asarray(gap, dtype=float), (m,)).copy()
+        if np.any(self.k <= 0):
+            raise ValueError("UnilateralSpring: k must be positive")
+
+    @property
+    def count(self) -> int:
+        return self.Q.shape[0]
+
+    def initial_state(self) -> np.ndarray:
+        return np.zeros((self.count, 0))
+
+    def stick_state(self, u, state):
+        return state
+
+    def step(self, u, state) -> Step:
+        on = u[:, 0] > self.gap
+        m = self.count
+        return Step(
+            f=np.where(on, self.k * (u[:, 0] - self.gap), 0.0)[:, None],
+            state=state,
+            f_u=np.where(on, self.k, 0.0)[:, None, None],
+            f_s=np.zeros((m, 1, 0)),
+            s_u=np.zeros((m, 0, 1)),
+            s_s=np.zeros((m, 0, 0)),
+        )
+
+
+class ContactPairs:
+    """Node-to-node contact pairs with slipdamp's penalty and Coulomb law.
+
+    Local displacement per pair: (g_N, g_T1, g_T2), the relative displacement of
+    the upper twin to the lower in the pair frame (m); the normal gap is
+    g_N + ``gap`` (an opening gap is positive).  The law is that of
+    contact/law.py with a constant mu (mu_S = mu_D): p_N = eps_N max(0, -g),
+    the stick stiffness k_T = min(mu p_N / gamma, eps_T,max), stick while
+    |k_T e| <= mu p_N with e = g_T - w, Coulomb slip otherwise (return
+    mapping), opening resets the elastic slip.  The state w (2 per pair) is the
+    slip, g_T minus the elastic slip.  Forces (N) conjugate to (g_N, g_T):
+    A (-p_N, tau_1, tau_2), A the tributary area (m^2).
+
+    ``Q`` is (3 n_pairs, n), rows (n, t1, t2) of each pair; ``area``,
+    ``eps_n``, ``eps_t_max`` and ``gap`` are per pair or scalars.
+    """
+
+    width = 3
+    n_state = 2
+
+    def __init__(self, Q, area, eps_n, eps_t_max, law: FrictionLaw, gap=0.0):
+        self.Q = _rows(Q, 3)
+        m = self.Q.shape[0] // 3
+        if law.mu_static != law.mu_dynamic and law.decay > 0:
+            raise ValueError(
+                "contact pairs in the frequency domain: a velocity-dependent mu "
+                "(contact.decay_s_per_m > 0 with mu_static != mu_dynamic) is not supported"
+            )
+        self.law = law
+        # mu_D + (mu_S - mu_D) exp(-d_C |v|): mu_S at every speed when d_C = 0, and
+        # mu_S = mu_D otherwise (the check above)
+        self.mu = float(law.mu_static)
+
+        def per_pair(v):
+            return np.broadcast_to(np.asarray(v, dtype=float), (m,)).copy()
+
+        self.area, self.eps_n = per_pair(area), per_pair(eps_n)
+        self.eps_t_max, self.gap = per_pair(eps_t_max), per_pair(gap)
+
+    @property
+    def count(self) -> int:
+        return self.Q.shape[0] // 3
+
+    def initial_state(self) -> np.ndarray:
+        return np.zeros((self.count, 2))
+
+    def stick_state(self, u, state):
+        gt = u[:, 1:3]
+        return gt - (1.0 - STICK_MARGIN) * (gt - state)
+
+    def step(self, u, state) -> Step:
+        m = self.count
+        A, eps_n, mu, gamma = self.area, self.eps_n, self.mu, self.law.gamma
+        g = u[:, 0] + self.gap
+        gt = u[:, 1:3]
+        closed = g < 0.0
+        pn = np.where(closed, -eps_n * g, 0.0)
+        limit = mu * pn
+        kt_free = limit / gamma
+        capped = kt_free > self.eps_t_max
+        kt = np.where(capped, self.eps_t_max, kt_free)
+        dkt = np.where(capped | ~closed, 0.0, -mu * eps_n / gamma)  # dk_T / dg_N
+        e = gt - state
+        r = np.sqrt((e * e).sum(axis=1))
+        stick = closed & (kt * r <= limit) & (limit > 0.0)
+        slip = closed & ~stick
+        eye2 = np.eye(2)
+        # stick: tau = k_T e, w unchanged
+        tau = np.zeros((m, 2))
+        tau_gn = np.zeros((m, 2))
+        tau_e = np.zeros((m, 2, 2))
+        tau[stick] = (kt[stick, None] * e[stick])
+        tau_gn[stick] = dkt[stick, None] * e[stick]
+        tau_e[stick] = kt[stick, None, None] * eye2
+        # slip: tau = mu p_N e / |e| (zero for a frictionless contact)
+        sl = slip & (r > 0.0) & (limit > 0.0)
+        nvec = np.zeros((m, 2))
+        nvec[sl] = e[sl] / r[sl, None]
+        tau[sl] = limit[sl, None] * nvec[sl]
+        tau_gn[sl] = -mu * eps_n[sl, None] * nvec[sl]
+        tau_e[sl] = (limit[sl] / r[sl])[:, None, None] * (
+            eye2 - nvec[sl, :, None] * nvec[sl, None, :]
+        )
+        # new slip state: w = g_T - g_e, g_e = e (stick), tau / k_T (slip), 0 (open)
+        w_new = gt.copy()
+        w_u = np.zeros((m, 2, 3))
+        w_s = np.zeros((m, 2, 2))
+        w_u[:, :, 1:3] = eye2
+        w_new[stick] = state[stick]
+        w_u[stick] = 0.0
+        w_s[stick] = eye2
+        if np.any(sl):
+            inv = 1.0 / kt[sl]
+            w_new[sl] = gt[sl] - tau[sl] * inv[:, None]
+            w_u[sl, :, 1:3] = eye2 - tau_e[sl] * inv[:, None, None]
+            w_u[sl, :, 0] = -tau_gn[sl] * inv[:, None] + tau[sl] * (dkt[sl] * inv * inv)[:, None]
+            w_s[sl] = tau_e[sl] * inv[:, None, None]
+        f = np.empty((m, 3))
+        f[:, 0] = -A * pn
+        f[:, 1:3] = A[:, None] * tau
+        f_u = np.zeros((m, 3, 3))
+        f_u[:, 0, 0] = np.where(closed, A * eps_n, 0.0)
+        f_u[:, 1:3, 0] = A[:, None] * tau_gn
+        f_u[:, 1:3, 1:3] = A[:, None, None] * tau_e
+        f_s = np.zeros((m, 3, 2))
+        f_s[:, 1:3, :] = -A[:, None, None] * tau_e
+        return Step(f=f, state=w_new, f_u=f_u, f_s=f_s, s_u=w_u, s_s=w_s)

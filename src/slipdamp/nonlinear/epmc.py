@@ -1,0 +1,167 @@
+"""Nonlinear modes by the extended periodic motion concept (EPMC, Krack 2015).
+
+The dissipation of a damped nonlinear mode is balanced by an artificial
+mass-proportional negative damping -xi M x', which makes the motion periodic:
+
+    M x'' + (C - xi M) x' + K x + f_nl(x) = f_static .
+
+Harmonic balance over the harmonic set H gives n n_coeff equations in the
+harmonics X, the frequency omega and xi; two more close the system:
+
+* amplitude: X_1c^T M X_1c + X_1s^T M X_1s = a^2 (a, the first harmonic's mass
+  norm: the amplitude of the mass-normalised modal coordinate when the motion
+  is in the mode's shape);
+* phase: phi^T M X_1s = 0 (phi the linear mode, elements stuck).
+
+The damping ratio is the energy-based one: the negative damping supplies the
+dissipation per cycle D = xi pi omega sum_h h^2 ||X_h||_M^2, so
+
+    zeta = D / (2 pi omega^2 sum_h h^2 ||X_h||_M^2) = xi / (2 omega),
+
+which for one harmonic is D / (2 pi omega^2 a^2).  The amplitude is the
+continuation parameter: each level starts from the previous ones extrapolated
+in log a.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import aft
+from .harmonics import Harmonics
+from .newton import solve
+from .system import System
+
+
+@dataclass(frozen=True)
+class Backbone:
+    """Frequency and damping of one nonlinear mode against amplitude."""
+
+    method: str  #: "epmc" or "qsma"
+    mode: int  #: index among the stuck linear modes, ascending
+    amplitude: np.ndarray  #: (n_a,) as given (mass-normalised modal amplitude)
+    omega: np.ndarray  #: (n_a,) rad/s
+    zeta: np.ndarray  #: (n_a,) damping ratio
+    dissipation: np.ndarray  #: (n_a,) J per cycle, elements (and C for EPMC)
+    converged: np.ndarray  #: (n_a,) bool
+    stuck_omega: float  #: the linear mode with elements stuck (rad/s)
+    shapes: np.ndarray  #: (n_a, n) first-harmonic (EPMC: cos+sin magnitude) or static shape
+    harmonics: Harmonics | None = None
+    X: np.ndarray | None = None  #: (n_a, n_coeff, n) EPMC harmonics
+
+    def harmonic_content(self, h: int) -> np.ndarray:
+        """||X_h||_M / ||X_1||_M per amplitude (EPMC only)."""
+        if self.X is None or self.harmonics is None:
+            raise ValueError("harmonic content needs an EPMC backbone")
+        c1, s1 = self.harmonics.index(1)
+        ch, sh = self.harmonics.index(h)
+        X = self.X
+        return np.hypot(X[:, ch], X[:, sh]).max(axis=1) / np.hypot(X[:, c1], X[:, s1]).max(axis=1)
+
+
+def _check_amplitudes(amplitudes) -> np.ndarray:
+    a = np.atleast_1d(np.asarray(amplitudes, dtype=float))
+    if a.size == 0 or np.any(a <= 0) or np.any(np.diff(a) <= 0):
+        raise ValueError("amplitudes must be positive and ascending")
+    return a
+
+
+def epmc(system: System, mode: int = 0, amplitudes=(1e-6,), harmonics=3,
+         n_time: int | None = None, tol: float | None = None) -> Backbone:
+    """The EPMC backbone of stuck mode ``mode`` at ``amplitudes`` (see module doc).
+
+    ``harmonics``: the harmonic set (an int H for 0..H, or a list; harmonic 1
+    must be in it).
+    """
+    a_all = _check_amplitudes(amplitudes)
+    H = harmonics if isinstance(harmonics, Harmonics) else Harmonics.of(harmonics, n_time)
+    if 1 not in H.orders:
+        raise ValueError("epmc: harmonic 1 must be in the harmonic set")
+    n, nc = system.n, H.n_coeff
+    modes = system.stuck_modes()
+    if not 0 <= mode < modes.omega.size:
+        raise ValueError(f"epmc: mode {mode} is not among the {modes.omega.size} modes")
+    phi, w_l = modes.shapes[:, mode], float(modes.omega[mode])
+    M, K = system.M, system.K
+    C = system.C if system.C is not None else np.zeros_like(M)
+    Mphi = M @ phi
+    x0, _, _ = system.static_equilibrium()
+    c1, s1 = H.index(1)
+    if not H.has_zero and np.any(x0):
+        raise ValueError("epmc: the system has a static load; include harmonic 0")
+    m_ref = np.abs(Mphi).max()
+    f_st = np.zeros((nc, n))
+    if H.has_zero:
+        f_st[0] = system.static_force
+    Sxi_unit = H.dynamic_stiffness(np.zeros_like(M), -M, np.zeros_like(K), 1.0)  # per omega
+
+    def unpack(z, a):
+        X = z[: nc * n].reshape(nc, n) * a
+        return X, z[-2] * w_l, z[-1] * w_l
+
+    def residual(z, a, jacobian):
+        X, w, xi = unpack(z, a)
+        S = H.dynamic_stiffness(M, C - xi * M, K, w)
+        r_nl = aft.evaluate(system, H, X, jacobian)
+        x = X.ravel()
+        X1c, X1s = X[c1], X[s1]
+        r = np.empty(nc * n + 2)
+        r[: nc * n] = S @ x + r_nl.F.ravel() - f_st.ravel()
+        r[-2] = (X1c @ M @ X1c + X1s @ M @ X1s) / a**2 - 1.0
+        r[-1] = Mphi @ X1s / a
+        if not jacobian:
+            return r, None
+        dS = H.dynamic_stiffness_domega(M, C - xi * M, K, w)
+        J = np.zeros((nc * n + 2, nc * n + 2))
+        J[: nc * n, : nc * n] = (S + r_nl.J) * a
+        J[: nc * n, -2] = (dS @ x) * w_l
+        J[: nc * n, -1] = (Sxi_unit @ x) * w * w_l
+        J[-2, c1 * n:(c1 + 1) * n] = 2.0 * (M @ X1c) / a
+        J[-2, s1 * n:(s1 + 1) * n] = 2.0 * (M @ X1s) / a
+        J[-1, s1 * n:(s1 + 1) * n] = Mphi
+        return r, J
+
+    scale = np.empty(nc * n + 2)
+    scale[-2:] = 1.0
+    z_hist: list[np.ndarray] = []
+    out = {k: [] for k in ("omega", "zeta", "D", "ok", "X")}
+    for k, a in enumerate(a_all):
+        if len(z_hist) >= 2:
+            t = (np.log(a) - np.log(a_all[k - 1])) / (np.log(a_all[k - 1]) - np.log(a_all[k - 2]))
+            z0 = z_hist[-1] + t * (z_hist[-1] - z_hist[-2])
+        elif z_hist:
+            z0 = z_hist[-1].copy()
+        else:
+            X0 = np.zeros((nc, n))
+            if H.has_zero:
+                X0[0] = x0
+            X0[c1] = a * phi
+            z0 = np.concatenate([X0.ravel() / a, [1.0, (phi @ C @ phi) / w_l]])
+        dyn = w_l**2 * a * m_ref
+        scale[: nc * n] = dyn
+        if H.has_zero:
+            scale[:n] = max(dyn, np.abs(system.static_force).max())
+        sol = solve(lambda z, jac, a=a: residual(z, a, jac), z0, scale,
+                    **({"tol": tol} if tol else {}))
+        z_hist.append(sol.z)
+        X, w, xi = unpack(sol.z, a)
+        cyc = aft.evaluate(system, H, X, jacobian=False).cycles
+        d_el = sum(float(c.dissipation.sum()) for c in cyc)
+        xd = (H.derivative(w) @ X)  # coefficients of x'
+        w_c = H.n_time  # dissipation of C: oint x'^T C x' dt from the samples
+        v = H.synthesis @ xd
+        d_c = float(np.einsum("ji,ik,jk->", v, C, v)) * (2 * np.pi / w) / w_c
+        out["omega"].append(w)
+        out["zeta"].append(xi / (2.0 * w))
+        out["D"].append(d_el + d_c)
+        out["ok"].append(sol.converged)
+        out["X"].append(X)
+    Xs = np.array(out["X"])
+    return Backbone(
+        method="epmc", mode=mode, amplitude=a_all, omega=np.array(out["omega"]),
+        zeta=np.array(out["zeta"]), dissipation=np.array(out["D"]),
+        converged=np.array(out["ok"]), stuck_omega=w_l,
+        shapes=np.hypot(Xs[:, c1], Xs[:, s1]), harmonics=H, X=Xs,
+    )

@@ -1,0 +1,813 @@
+"""Verification of the frequency-domain nonlinear solvers (slipdamp.nonlinear).
+
+What is verified, and against what:
+
+1. Jacobians.  The AFT Jacobian dF/dX (aft.py, the derivative of the marched
+   hysteresis) of a system holding all three element kinds, at a motion where
+   Jenkins sliders stick and slip, gap springs open and close and contact pairs
+   stick, slip, hit the stiffness cap and open, against central finite
+   differences; the derivatives f_u, f_s, s_u, s_s of ContactPairs.step at
+   stick, slip, capped and open points; the residual Jacobians of EPMC and of
+   the HBM corrector (closures inside epmc/hbm_frf, caught by wrapping their
+   Newton solver) and the pieces they are made of (dynamic stiffness and its
+   omega derivative, the harmonic derivative) against finite differences.
+2. ContactPairs.step against the transient code's compiled pair law
+   (slipdamp.contact.law.pair_law): forces and the new elastic slip agree to
+   1e-12 over stick, slip, capped, open and frictionless inputs.
+3. The 1-DOF Jenkins oscillator: the EPMC backbone (one harmonic) against the
+   describing-function closed form (frequency, damping ratio, dissipation);
+   QSMA against its secant closed form; the energy balance of a multi-harmonic
+   EPMC solution.
+4. Linear limits: the small-amplitude EPMC mode of a clamped contact pair is
+   the stuck linear mode with zero damping; Rayleigh damping gives
+   zeta = alpha / (2 omega) + beta omega / 2 at every amplitude.
+5. The bilinear (gap-0 unilateral spring) oscillator: the EPMC frequency is the
+   exact 2 w1 w2 / (w1 + w2) at every amplitude.
+6. HBM forced responses against steady states of time integration
+   (scipy.integrate.solve_ivp, rtol 1e-10) for a gap oscillator and a Jenkins
+   oscillator, both viscously damped: first-harmonic amplitude and peak
+   displacement.
+7. The jump of a hardening gap oscillator: Hill's method marks the middle
+   branch between the two folds unstable; time integration from the upper and
+   lower HBM solutions at one frequency stays on two different steady states,
+   and from the middle one drifts to one of them.
+
+The measured errors (docs/verification.md) are quoted in the comments next to
+each tolerance.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+from scipy.interpolate import CubicSpline
+
+from slipdamp.contact.law import FrictionLaw, pair_law
+from slipdamp.nonlinear import (
+    ContactPairs,
+    Harmonics,
+    Jenkins,
+    System,
+    UnilateralSpring,
+    aft,
+    epmc,
+    hbm_frf,
+    qsma,
+)
+from slipdamp.nonlinear.stability import hill
+
+# the submodules (``slipdamp.nonlinear.epmc`` the attribute is the function)
+EPMC_MODULE = importlib.import_module("slipdamp.nonlinear.epmc")
+HBM_MODULE = importlib.import_module("slipdamp.nonlinear.hbm")
+
+#: time-integration tolerances of every reference steady state
+RTOL, ATOL = 1e-10, 1e-12
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def fd_jacobian(fun, x, h):
+    """Central differences d fun / d x (fun: vector -> vector), step h (scalar or per x)."""
+    h = np.broadcast_to(h, x.shape)
+    cols = []
+    for k in range(x.size):
+        xp, xm = x.copy(), x.copy()
+        xp[k] += h[k]
+        xm[k] -= h[k]
+        cols.append((fun(xp) - fun(xm)) / (2.0 * h[k]))
+    return np.column_stack(cols)
+
+
+def hb_point(system, H, omega, X0, force):
+    """The harmonic-balance solution at the fixed frequency ``omega`` by Newton from X0.
+
+    R(X) = S(omega) X + F_nl(X) - F_ext (the residual of hbm.py, assembled from the
+    public pieces).  Returns (X, dR/dX) at the solution.
+    """
+    F_ext = np.zeros_like(X0)
+    F_ext[H.index(1)[0]] = force
+    X = X0.copy()
+    S = H.dynamic_stiffness(system.M, system.C, system.K, omega)
+    for _ in range(30):
+        r = aft.evaluate(system, H, X)
+        R = S @ X.ravel() + r.F.ravel() - F_ext.ravel()
+        if np.abs(R).max() <= 1e-13 * np.abs(force).max():
+            return X, S + r.J
+        X = X - np.linalg.solve(S + r.J, R).reshape(X.shape)
+    raise AssertionError(f"no harmonic-balance solution at {omega} rad/s")
+
+
+def on_segment(branch, seg, omega):
+    """The branch's harmonics at ``omega``, cubic-interpolated on a monotone segment."""
+    w, X = branch.omega[seg], branch.X[seg]
+    order = np.argsort(w)
+    return CubicSpline(w[order], X[order], axis=0)(omega)
+
+
+def last_period(sol, omega, periods, n=256):
+    """First-harmonic amplitude and peak of x_0 over the last period of ``sol``."""
+    T = 2.0 * np.pi / omega
+    t = (periods - 1) * T + np.arange(n) * T / n
+    X = Harmonics.of([1], n).analysis @ sol(t)
+    fine = sol((periods - 1) * T + np.linspace(0.0, T, 4001))
+    return float(np.hypot(X[0], X[1])), float(fine.max())
+
+
+def first_harmonic(H, X):
+    """|X_1| of coordinate 0."""
+    return float(H.amplitude(X, 1)[0])
+
+
+def peak(H, X):
+    """max_t x_0(t) of the series X, on 4000 samples."""
+    return float((Harmonics.of(H.orders, 4000).synthesis @ X[:, 0]).max())
+
+
+# ------------------------------------------------------------------- 1. Jacobians
+
+#: friction law of the contact pairs of the Jacobian tests (mu_S = mu_D)
+LAW = FrictionLaw(gamma=0.2, mu_static=0.5, mu_dynamic=0.5, decay=0.0)
+
+
+def mixed_system(rng, n=4):
+    """Random 4-DOF system with two Jenkins, two gap springs (gaps +0.2, -0.3) and two
+    contact pairs (gaps +0.1, -0.2; pair 2 capped at eps_T,max = 1)."""
+    s = System(np.eye(n), 3.0 * np.eye(n))
+    s.add(Jenkins(rng.normal(size=(2, n)), kt=[2.0, 3.0], fs=[0.3, 0.5]))
+    s.add(UnilateralSpring(rng.normal(size=(2, n)), k=[1.5, 2.0], gap=[0.2, -0.3]))
+    s.add(ContactPairs(rng.normal(size=(6, n)), area=[1.0, 0.7], eps_n=[4.0, 6.0],
+                       eps_t_max=[5.0, 1.0], law=LAW, gap=[0.1, -0.2]))
+    return s
+
+
+def test_aft_jacobian_matches_finite_differences():
+    rng = np.random.default_rng(1)
+    s = mixed_system(rng)
+    H = Harmonics.of([0, 1, 2, 3], 64)
+    X = 0.5 * rng.normal(size=(H.n_coeff, s.n))
+    res = aft.evaluate(s, H, X)
+
+    # the motion visits every regime of every element
+    jen, gap, pairs = res.cycles
+    fj = np.abs(jen.f[..., 0])
+    assert np.any(fj < 0.99 * s.elements[0].fs) and np.any(np.isclose(fj, s.elements[0].fs))
+    assert np.any(gap.u[..., 0] > s.elements[1].gap) and np.any(gap.u[..., 0] < s.elements[1].gap)
+    cp = s.elements[2]
+    pn = -pairs.f[..., 0] / cp.area
+    tau = np.hypot(pairs.f[..., 1], pairs.f[..., 2]) / cp.area
+    closed = pn > 0
+    slip = closed & np.isclose(tau, cp.mu * pn)
+    stick = closed & ~slip
+    capped = closed & (cp.mu * pn / LAW.gamma > cp.eps_t_max)
+    assert (~closed).any() and slip.any() and stick.any() and (capped & stick).any()
+
+    # central differences of the forces; the law is piecewise smooth, and no sample
+    # sits within the step of a switch for this seed.  Measured: 1.7e-9 of max |J|.
+    def forces(x):
+        return aft.evaluate(s, H, x.reshape(X.shape), jacobian=False).F.ravel()
+
+    J_fd = fd_jacobian(forces, X.ravel(), 1e-7)
+    assert np.abs(res.J - J_fd).max() <= 1e-6 * np.abs(res.J).max()
+
+
+def contact_points(cp, case, rng, m):
+    """u (m, 3) and state (m, 2) of ContactPairs ``cp`` in regime ``case``.
+
+    Stick radius of the elastic slip |e| = g_T - w: mu p_N / k_T (gamma uncapped).
+    """
+    if case == "open":
+        g = rng.uniform(0.05, 1.0, m)
+    elif case.endswith("capped"):  # k_T free = mu eps_N |g| / gamma > eps_T,max
+        g = -rng.uniform(1.5, 3.0, m) * cp.eps_t_max * LAW.gamma / (cp.mu * cp.eps_n)
+    else:
+        g = -rng.uniform(0.2, 0.6, m) * cp.eps_t_max * LAW.gamma / (cp.mu * cp.eps_n)
+    kt = np.minimum(cp.mu * cp.eps_n * np.abs(g) / LAW.gamma, cp.eps_t_max)
+    radius = cp.mu * cp.eps_n * np.abs(g) / kt
+    factor = rng.uniform(0.2, 0.8, m) if case.startswith("stick") else rng.uniform(1.3, 3.0, m)
+    phi = rng.uniform(0, 2 * np.pi, m)
+    e = (factor * radius)[:, None] * np.column_stack([np.cos(phi), np.sin(phi)])
+    gt = rng.normal(size=(m, 2))
+    return np.column_stack([g - cp.gap, gt]), gt - e
+
+
+@pytest.mark.parametrize("case", ["stick", "slip", "stick capped", "slip capped", "open"])
+def test_contact_step_derivatives(case):
+    rng = np.random.default_rng(7)
+    m = 6
+    cp = ContactPairs(np.zeros((3 * m, 1)), area=rng.uniform(0.5, 2.0, m),
+                      eps_n=rng.uniform(1.0, 3.0, m), eps_t_max=rng.uniform(0.5, 2.0, m),
+                      law=LAW, gap=rng.uniform(-0.1, 0.1, m))
+    u, w = contact_points(cp, case, rng, m)
+    st = cp.step(u, w)
+    # the points are in the intended regime
+    pn = -st.f[:, 0] / cp.area
+    tau = np.hypot(st.f[:, 1], st.f[:, 2]) / cp.area
+    if case == "open":
+        assert np.all(st.f == 0.0)
+    else:
+        assert np.all(pn > 0)
+        assert np.allclose(tau, cp.mu * pn) == case.startswith("slip")
+    # each pair's derivatives: the pairs are independent, so perturb all at once
+    h = 1e-6
+    for k in range(3):
+        du = np.zeros_like(u)
+        du[:, k] = h
+        p, q = cp.step(u + du, w), cp.step(u - du, w)
+        # central differences of smooth pieces, no switch within the step: measured
+        # <= 2.6e-10
+        np.testing.assert_allclose(st.f_u[:, :, k], (p.f - q.f) / (2 * h), atol=1e-8)
+        np.testing.assert_allclose(st.s_u[:, :, k], (p.state - q.state) / (2 * h), atol=1e-8)
+    for k in range(2):
+        dw = np.zeros_like(w)
+        dw[:, k] = h
+        p, q = cp.step(u, w + dw), cp.step(u, w - dw)
+        np.testing.assert_allclose(st.f_s[:, :, k], (p.f - q.f) / (2 * h), atol=1e-8)
+        np.testing.assert_allclose(st.s_s[:, :, k], (p.state - q.state) / (2 * h), atol=1e-8)
+
+
+def test_dynamic_stiffness_and_derivative():
+    """S(omega) is the coefficient map of M x'' + C x' + K x, dS/domega its derivative."""
+    rng = np.random.default_rng(3)
+    n = 3
+    A = rng.normal(size=(3, n, n))
+    M, C, K = (a @ a.T + n * np.eye(n) for a in A)
+    H = Harmonics.of([0, 1, 2, 3], 64)
+    w = 1.7
+    # harmonic derivative against differentiating the synthesised series in time
+    X = rng.normal(size=(H.n_coeff, n))
+    t = H.tau / w
+    dt = 1e-6
+
+    def series(tt):
+        cols = [np.ones_like(tt)] if H.has_zero else []
+        for h in H.positive:
+            cols += [np.cos(h * w * tt), np.sin(h * w * tt)]
+        return np.column_stack(cols) @ X
+
+    xdot_fd = (series(t + dt) - series(t - dt)) / (2 * dt)
+    D = H.derivative(w)
+    np.testing.assert_allclose(H.synthesis @ (D @ X), xdot_fd, atol=1e-7)
+    # S X = coefficients of M x'' + C x' + K x (x' = D X, x'' = D^2 X)
+    SX = (H.dynamic_stiffness(M, C, K, w) @ X.ravel()).reshape(X.shape)
+    np.testing.assert_allclose(SX, D @ D @ X @ M.T + D @ X @ C.T + X @ K.T, atol=1e-12)
+    # dS/domega: S is quadratic in omega, so central differences are exact to round-off
+    h = 1e-4
+    dS_fd = (H.dynamic_stiffness(M, C, K, w + h) - H.dynamic_stiffness(M, C, K, w - h)) / (2 * h)
+    np.testing.assert_allclose(H.dynamic_stiffness_domega(M, C, K, w), dS_fd, atol=1e-9)
+
+
+class _Captured(Exception):
+    def __init__(self, fun, z0):
+        self.fun, self.z0 = fun, z0
+
+
+def capture_solve(monkeypatch, module, call):
+    """Make ``module.solve`` raise _Captured with the residual closure of its ``call``-th call."""
+    real = module.solve
+    calls = []
+
+    def spy(fun, z0, *args, **kwargs):
+        calls.append(1)
+        if len(calls) == call:
+            raise _Captured(fun, np.array(z0, dtype=float))
+        return real(fun, z0, *args, **kwargs)
+
+    monkeypatch.setattr(module, "solve", spy)
+
+
+def clamped_system(extra_elements=True):
+    """2 DOF: dof 0 slides along the interface, dof 1 moves normal to it, coupled by K;
+    a contact pair (normal = dof 1, tangent = dof 0) closed by the clamping load 1 N.
+    With ``extra_elements``, a third DOF carrying a Jenkins and a gap spring."""
+    law = FrictionLaw(gamma=0.5, mu_static=0.4, mu_dynamic=0.4, decay=0.0)
+    if not extra_elements:
+        M = np.diag([1.0, 1.5])
+        K = np.array([[2.0, -0.5], [-0.5, 1.0]])
+        Q = np.array([[0.0, 1.0], [1.0, 0.0], [0.0, 0.0]])
+        s = System(M, K, static_force=np.array([0.0, -1.0]))
+        return s.add(ContactPairs(Q, area=1.0, eps_n=50.0, eps_t_max=1e9, law=law))
+    M = np.diag([1.0, 1.5, 0.8])
+    K = np.array([[2.0, -0.5, -0.3], [-0.5, 1.0, 0.0], [-0.3, 0.0, 1.5]])
+    Q = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    s = System(M, K, C=0.01 * K, static_force=np.array([0.0, -1.0, 0.0]))
+    s.add(ContactPairs(Q, area=1.0, eps_n=50.0, eps_t_max=20.0, law=law))
+    s.add(Jenkins([1.0, 0.0, -1.0], kt=1.0, fs=0.05))
+    s.add(UnilateralSpring([0.0, 0.0, 1.0], k=2.0, gap=0.05))
+    return s
+
+
+def test_epmc_residual_jacobian(monkeypatch):
+    s = clamped_system()
+    H = Harmonics.of([0, 1, 2], 64)
+    a = 0.3
+    capture_solve(monkeypatch, EPMC_MODULE, 1)
+    with pytest.raises(_Captured) as caught:
+        epmc(s, amplitudes=[a], harmonics=H)
+    fun = caught.value.fun
+    # a point away from the solution where the contact sticks, slips and opens
+    rng = np.random.default_rng(5)
+    x0, _, _ = s.static_equilibrium()
+    X = np.zeros((H.n_coeff, s.n))
+    X[0] = x0
+    X[1:] = rng.normal(size=(H.n_coeff - 1, s.n)) * [0.6, 0.02, 0.1]
+    z = np.concatenate([X.ravel() / a, [1.05, 0.02]])
+    _, J = fun(z, True)
+    J_fd = fd_jacobian(lambda y: fun(y, False)[0], z, 1e-7)
+    # measured: 1.0e-9 of max |J|
+    assert np.abs(J - J_fd).max() <= 1e-6 * np.abs(J).max()
+    # the frequency and xi columns, checked alone (the closure scales them by omega_l)
+    assert np.abs(J[:, -2:] - J_fd[:, -2:]).max() <= 1e-6 * np.abs(J[:, -2:]).max()
+
+
+def test_hbm_corrector_jacobian(monkeypatch):
+    s = clamped_system()
+    H = Harmonics.of([0, 1, 2], 64)
+    capture_solve(monkeypatch, HBM_MODULE, 2)  # call 1: the first point; call 2: a corrector
+    with pytest.raises(_Captured) as caught:
+        hbm_frf(s, np.array([0.02, 0.0, 0.0]), omega_range=(0.5, 3.0), harmonics=H)
+    fun, y0 = caught.value.fun, caught.value.z0
+    rng = np.random.default_rng(6)
+    y = y0 + 0.3 * np.abs(y0[:-1]).max() * np.append(rng.normal(size=y0.size - 1), 0.0)
+    y[-1] = 1.3
+    _, J = fun(y, True)
+    J_fd = fd_jacobian(lambda v: fun(v, False)[0], y, 1e-7)
+    # measured: 7.5e-11 of max |J|; the omega column 5.9e-10 of its max
+    assert np.abs(J - J_fd).max() <= 1e-6 * np.abs(J).max()
+    assert np.abs(J[:, -1] - J_fd[:, -1]).max() <= 1e-6 * np.abs(J[:, -1]).max()
+
+
+# ------------------------------------------------ 2. ContactPairs against pair_law
+
+
+def _compare_with_pair_law(law, gn, gt, ge, gtp, eps_n, eps_t_max):
+    """ContactPairs.step (area 1, gap 0, w = g_T,prev - g_e,prev) against pair_law."""
+    m = gn.size
+    cp = ContactPairs(np.zeros((3 * m, 1)), area=1.0, eps_n=eps_n, eps_t_max=eps_t_max,
+                      law=law)
+    st = cp.step(np.column_stack([gn, gt]), gtp - ge)
+    states = []
+    for p in range(m):
+        pn, t1, t2, e1, e2, state, capped, _ = pair_law(
+            gn[p], gt[p, 0], gt[p, 1], ge[p, 0], ge[p, 1], gtp[p, 0], gtp[p, 1], 0.0,
+            eps_n[p], eps_t_max[p], law)
+        f_ref = np.array([-pn, t1, t2])
+        g_e = gt[p] - st.state[p]  # the new elastic slip of ContactPairs
+        scale = max(np.abs(f_ref).max(), 1e-300)
+        assert np.abs(st.f[p] - f_ref).max() <= 1e-12 * scale, (p, st.f[p], f_ref)
+        g_scale = max(np.abs(gt[p]).max(), np.abs(ge[p]).max(), 1e-300)
+        assert np.abs(g_e - [e1, e2]).max() <= 1e-12 * g_scale, (p, g_e, (e1, e2))
+        states.append((int(state), int(capped)))
+    return states
+
+
+def test_contact_pairs_match_transient_law():
+    from slipdamp.contact.states import OPEN, SLIP, STICK
+
+    rng = np.random.default_rng(11)
+    m = 400
+    eps_n = rng.uniform(1.0, 3.0, m)
+    gamma = LAW.gamma
+    # normal gaps from open to deep (capped above |g| = eps_T,max gamma / (mu eps_N))
+    eps_t_max = rng.uniform(0.5, 2.0, m)
+    g_cap = eps_t_max * gamma / (LAW.mu_dynamic * eps_n)
+    gn = rng.uniform(-3.0, 1.0, m) * g_cap
+    # trial elastic slips from well inside to well outside the stick circle
+    ge = rng.normal(size=(m, 2)) * gamma
+    gtp = rng.normal(size=(m, 2))
+    gt = gtp + rng.normal(size=(m, 2)) * gamma
+    states = _compare_with_pair_law(LAW, gn, gt, ge, gtp, eps_n, eps_t_max)
+    seen = set(states)
+    assert {(OPEN, 0), (STICK, 0), (SLIP, 0), (STICK, 1), (SLIP, 1)} <= seen
+
+
+def test_contact_pairs_frictionless_match_transient_law():
+    law = FrictionLaw(gamma=0.2, mu_static=0.0, mu_dynamic=0.0, decay=0.0)
+    rng = np.random.default_rng(12)
+    m = 20
+    gn = rng.uniform(-1.0, 1.0, m)
+    _compare_with_pair_law(law, gn, rng.normal(size=(m, 2)), rng.normal(size=(m, 2)),
+                           rng.normal(size=(m, 2)), np.full(m, 2.0), np.full(m, 1.0))
+
+
+def test_contact_pairs_static_mu_without_decay():
+    law = FrictionLaw(gamma=0.2, mu_static=0.6, mu_dynamic=0.4, decay=0.0)
+    rng = np.random.default_rng(13)
+    m = 50
+    _compare_with_pair_law(law, rng.uniform(-1.0, 0.0, m), rng.normal(size=(m, 2)),
+                           rng.normal(size=(m, 2)) * 0.2, rng.normal(size=(m, 2)),
+                           np.full(m, 2.0), np.full(m, 1e9))
+
+
+# ------------------------------------------------------- 3. the Jenkins oscillator
+
+K_J, KT_J, FS_J = 1.0, 2.0, 0.1  # N/m, N/m, N: spring, Jenkins stiffness, slip force
+XS_J = FS_J / KT_J  # m, the slip displacement x_s
+
+
+def jenkins_system(k=K_J, kt=KT_J, fs=FS_J, c=None):
+    C = None if c is None else c * np.eye(1)
+    return System(np.eye(1), k * np.eye(1), C=C).add(Jenkins([1.0], kt, fs))
+
+
+def jenkins_closed_form(X):
+    """One-harmonic EPMC of m = 1, k, Jenkins (kt, fs), amplitude X (describing function).
+
+    Past slip (X > x_s) the slider sticks for the phase theta* = arccos(1 - 2 x_s / X)
+    after each reversal; the in-phase first harmonic of the hysteresis gives the
+    stiffness k_J = (kt / pi)(theta* - sin(2 theta*) / 2), the loop area
+    D = 4 fs (X - x_s), and the modal damping ratio D / (2 pi omega^2 X^2).  Below x_s
+    the element is a spring kt: omega^2 = k + kt, no dissipation.
+    """
+    X = np.asarray(X, dtype=float)
+    slip = X > XS_J
+    th = np.arccos(1.0 - 2.0 * XS_J / np.where(slip, X, XS_J))
+    k_j = np.where(slip, KT_J / np.pi * (th - np.sin(2 * th) / 2), KT_J)
+    w2 = K_J + k_j
+    D = np.where(slip, 4.0 * FS_J * (X - XS_J), 0.0)
+    return np.sqrt(w2), D / (2 * np.pi * w2 * X**2), D
+
+
+def test_jenkins_epmc_matches_closed_form():
+    s = jenkins_system()
+    a = np.geomspace(0.2 * XS_J, 50 * XS_J, 25)  # m = 1: modal amplitude = displacement
+    b = epmc(s, amplitudes=a, harmonics=[1], n_time=512)
+    assert b.converged.all()
+    w, zeta, D = jenkins_closed_form(a)
+    slip = a > XS_J
+    # the AFT samples the stick-slip switches on a grid of 512 points per period:
+    # measured max relative errors 1.9e-6 (omega), 2.4e-5 (zeta), 3.8e-5 (D)
+    np.testing.assert_allclose(b.omega, w, rtol=1e-5)
+    np.testing.assert_allclose(b.zeta[slip], zeta[slip], rtol=2e-4)
+    np.testing.assert_allclose(b.dissipation[slip], D[slip], rtol=2e-4)
+    # below x_s: a linear spring kt, undamped (measured |zeta| < 1e-16, omega exact)
+    np.testing.assert_allclose(b.omega[~slip], np.sqrt(K_J + KT_J), rtol=1e-12)
+    assert np.abs(b.zeta[~slip]).max() < 1e-12
+    assert np.abs(b.dissipation[~slip]).max() < 1e-12
+    assert b.stuck_omega == pytest.approx(np.sqrt(K_J + KT_J), rel=1e-14)
+
+
+def test_jenkins_qsma_matches_secant_closed_form():
+    s = jenkins_system()
+    # x_s among the levels: it is a point of the load path, so the trapezoidal
+    # integral of the piecewise-linear virgin curve is exact (otherwise the interval
+    # holding the kink errs: 5e-2 of D at 1.001 x_s, 2e-4 at 1.26 x_s)
+    a = np.sort(np.r_[np.geomspace(0.2 * XS_J, 50 * XS_J, 12), XS_J])
+    b = qsma(s, amplitudes=a)
+    slip = a > XS_J
+    # secant stiffness of the virgin curve: k + min(kt, fs / X); Masing's dissipation
+    # D = 4 fs (X - x_s), as for the harmonic loop.  Measured: 2.2e-16 and 4.0e-15.
+    w2 = K_J + np.minimum(KT_J, FS_J / a)
+    D = np.where(slip, 4.0 * FS_J * (a - XS_J), 0.0)
+    np.testing.assert_allclose(b.omega, np.sqrt(w2), rtol=1e-12)
+    np.testing.assert_allclose(b.dissipation[slip], D[slip], rtol=1e-12)
+    assert np.abs(b.dissipation[~slip]).max() < 1e-15
+    np.testing.assert_allclose(b.zeta[slip], D[slip] / (2 * np.pi * w2[slip] * a[slip] ** 2),
+                               rtol=1e-12)
+
+
+def _multi_harmonic_jenkins():
+    a = np.geomspace(1.5 * XS_J, 50 * XS_J, 8)
+    b = epmc(jenkins_system(), amplitudes=a, harmonics=[1, 3, 5])  # n_time 80 by default
+    assert b.converged.all()
+    H = b.harmonics
+    # xi pi omega sum_h h^2 |X_h|^2: the work per cycle of the negative damping
+    # -xi M x' (m = 1) on the motion, with xi = 2 zeta omega
+    x_norm = np.array([sum(h * h * H.amplitude(X, h)[0] ** 2 for h in H.positive) for X in b.X])
+    D_xi = 2.0 * b.zeta * b.omega * np.pi * b.omega * x_norm
+    return b, D_xi
+
+
+def test_jenkins_epmc_energy_balance():
+    """The harmonic-balance solution dissipates in the slider what -xi M x' supplies.
+
+    The element's work per cycle from the AFT samples and the motion's derivative,
+    oint f du = (2 pi / N) sum_j f_j (du/dtau)_j, exact for the truncated motion.
+    """
+    b, D_xi = _multi_harmonic_jenkins()
+    H = b.harmonics
+    s = jenkins_system()
+    for X, d in zip(b.X, D_xi, strict=True):
+        f = aft.evaluate(s, H, X, jacobian=False).cycles[0].f[:, 0, 0]
+        du = H.synthesis @ (H.derivative(1.0) @ X)[:, 0]
+        work = float(f @ du) * 2 * np.pi / H.n_time
+        assert work == pytest.approx(d, rel=1e-6)  # measured: 2.6e-11 (Newton's tolerance)
+
+
+def test_jenkins_epmc_dissipation_is_the_balanced_work():
+    b, D_xi = _multi_harmonic_jenkins()
+    np.testing.assert_allclose(b.dissipation, D_xi, rtol=1e-6)
+
+
+# ------------------------------------------------------------- 4. linear limits
+
+
+def test_clamped_contact_small_amplitude_is_the_stuck_mode():
+    s = clamped_system(extra_elements=False)
+    x0, _, KT = s.static_equilibrium()
+    assert x0[1] < 0  # the clamping load closes the pair: g_N < 0
+    modes = s.stuck_modes()
+    # the tangent is not symmetric: k_T depends on g_N and the static tangential
+    # displacement is not zero, so d tau / d g_N = (dk_T / dg_N) e != 0.  The exact
+    # small-amplitude limit is the eigenvalue of the tangent itself; stuck_modes
+    # takes its symmetric part (relative difference here 1.9e-5 and 1.6e-6)
+    w_exact = np.sqrt(np.sort(np.linalg.eigvals(np.linalg.solve(s.M, KT)).real))
+    a = [1e-6, 1e-5, 1e-4]  # << gamma = 0.5 and the static penetration 0.02
+    for mode in (0, 1):
+        b = epmc(s, mode=mode, amplitudes=a, harmonics=[0, 1, 2, 3])
+        assert b.converged.all()
+        # measured: 8.9e-11 from the tangent's eigenvalue, |zeta| < 1e-12
+        np.testing.assert_allclose(b.omega, w_exact[mode], rtol=1e-9)
+        np.testing.assert_allclose(b.omega, modes.omega[mode], rtol=1e-4)
+        assert np.abs(b.zeta).max() < 1e-6
+
+
+def test_rayleigh_damping_at_every_amplitude():
+    M = np.diag([1.0, 2.0])
+    K = np.array([[3.0, -1.0], [-1.0, 2.0]])
+    alpha, beta = 0.02, 0.003
+    s = System(M, K, C=alpha * M + beta * K)
+    a = [1e-6, 1e-2, 1.0, 1e3]
+    for mode, w in enumerate(s.stuck_modes().omega):
+        b = epmc(s, mode=mode, amplitudes=a, harmonics=3)
+        assert b.converged.all()
+        # modal damping of a proportionally damped mode (measured: exact to 2e-16)
+        np.testing.assert_allclose(b.omega, w, rtol=1e-12)
+        np.testing.assert_allclose(b.zeta, alpha / (2 * w) + beta * w / 2, rtol=1e-12)
+        # and the viscous work per cycle is 2 pi omega^2 a^2 zeta (one harmonic)
+        np.testing.assert_allclose(b.dissipation, 2 * np.pi * w**2 * np.square(a) * b.zeta,
+                                   rtol=1e-12)
+
+
+# ------------------------------------------------------- 5. the bilinear oscillator
+
+
+def test_bilinear_oscillator_frequency():
+    k1, k2 = 1.0, 3.0
+    s = System(np.eye(1), k1 * np.eye(1)).add(UnilateralSpring([1.0], k2, 0.0))
+    w1, w2 = np.sqrt(k1), np.sqrt(k1 + k2)
+    # half a period on each side of the gap: T = pi / w1 + pi / w2
+    w_exact = 2 * w1 * w2 / (w1 + w2)
+    b = epmc(s, amplitudes=[1e-3, 0.1, 1.0, 10.0], harmonics=9, n_time=256)
+    assert b.converged.all()
+    assert b.stuck_omega == pytest.approx(w1)  # the tangent at u = 0: the spring off
+    # measured 4.9e-7 (harmonics 0..9; 4.3e-8 with 0..15); the problem is homogeneous
+    # of degree one, so the frequency is amplitude-independent to round-off
+    np.testing.assert_allclose(b.omega, w_exact, rtol=1e-5)
+    assert np.ptp(b.omega) < 1e-9  # the solver's relative tolerance (newton.TOLERANCE)
+    assert np.abs(b.zeta).max() < 1e-10  # conservative: zero to the solver's tolerance
+
+
+# --------------------------------------- 6. HBM against time integration (steady states)
+
+#: gap oscillator: m = 1, k = 1, c = 0.1 (zeta 5 %), spring 4 N/m past the gap 0.5 m,
+#: force 0.1 N: the linear response grazes the gap near 0.91 rad/s, the resonance bends
+#: to about 1.165 rad/s, and between the folds (1.09-1.165 rad/s) three solutions coexist
+GAP = dict(c=0.1, k2=4.0, gap=0.5, force=0.1)
+
+
+def gap_system():
+    c, k2, gap = GAP["c"], GAP["k2"], GAP["gap"]
+    return System(np.eye(1), np.eye(1), C=c * np.eye(1)).add(UnilateralSpring([1.0], k2, gap))
+
+
+def gap_time_series(omega, y0, periods):
+    """x'' + c x' + x + k2 max(0, x - gap) = f cos(omega t)."""
+    c, k2, gap, f = GAP["c"], GAP["k2"], GAP["gap"], GAP["force"]
+
+    def rhs(t, y):
+        x, v = y
+        return [v, f * np.cos(omega * t) - c * v - x - (k2 * (x - gap) if x > gap else 0.0)]
+
+    T = 2 * np.pi / omega
+    sol = solve_ivp(rhs, (0.0, periods * T), y0, method="DOP853", rtol=RTOL, atol=ATOL,
+                    dense_output=True)
+    return lambda t: sol.sol(t)[0]
+
+
+@pytest.fixture(scope="module")
+def gap_branch():
+    s = gap_system()
+    br = hbm_frf(s, np.array([GAP["force"]]), omega_range=(0.5, 2.0), harmonics=7)
+    return s, br
+
+
+@pytest.mark.parametrize("omega", [1.0, 1.05, 1.3])
+def test_gap_oscillator_hbm_matches_time_integration(gap_branch, omega):
+    s, br = gap_branch
+    H = br.harmonics
+    # a single-valued part of the branch: below the lower fold (in contact) or above
+    # the upper one (out of contact)
+    seg = slice(0, br.folds[0]) if omega < br.omega[br.folds[-1]] else slice(br.folds[-1], None)
+    assert br.stable[seg].all()
+    X_branch = on_segment(br, seg, omega)
+    X, J = hb_point(s, H, omega, X_branch, np.array([GAP["force"]]))
+    assert hill(s.M, s.C, H, omega, J).stable
+    # from rest, 80 periods: the transient decays as exp(-c t / 2), to < 1e-8
+    a_ti, peak_ti = last_period(gap_time_series(omega, [0.0, 0.0], 80), omega, 80)
+    # harmonics 0..7 truncate the contact force's kinks: measured relative errors of
+    # the first harmonic 1.8e-5 (1.0 rad/s), 1.5e-4 (1.05), 3e-9 (1.3, no contact);
+    # of the peak 1.2e-4, 6.5e-4, 4e-9
+    assert first_harmonic(H, X) == pytest.approx(a_ti, rel=1e-3)
+    assert peak(H, X) == pytest.approx(peak_ti, rel=2e-3)
+    # the branch's own points, interpolated (cubic) at omega: measured 6.7e-4, 3.2e-4,
+    # 2.6e-6
+    assert first_harmonic(H, X_branch) == pytest.approx(a_ti, rel=5e-3)
+
+
+#: Jenkins oscillator: m = 1, k = 1, kt = 1, fs = 0.05 N, c = 0.05, force 0.04 N: the
+#: slider slips over most of the range and the resonance softens from sqrt(2) to 1.19
+JEN = dict(k=1.0, kt=1.0, fs=0.05, c=0.05, force=0.04)
+
+
+def jenkins_time_series(omega, periods):
+    """x'' + c x' + k x + f_J = f cos(omega t) with the exact Jenkins law, from rest.
+
+    Integrated phase by phase: stick (f_J' = kt x') until |f_J| reaches fs, slip
+    (f_J = +-fs) until the velocity reverses; each phase is smooth.
+    """
+    k, kt, fs, c, f = (JEN[n] for n in ("k", "kt", "fs", "c", "force"))
+    T = 2 * np.pi / omega
+    t_end = periods * T
+
+    def stick(t, y):
+        return [y[1], f * np.cos(omega * t) - c * y[1] - k * y[0] - y[2], kt * y[1]]
+
+    def slip(t, y):
+        return [y[1], f * np.cos(omega * t) - c * y[1] - k * y[0] - y[2], 0.0]
+
+    def to_pos(t, y):
+        return y[2] - fs
+
+    def to_neg(t, y):
+        return y[2] + fs
+
+    def reversal(t, y):
+        return y[1]
+
+    for ev, d in ((to_pos, 1), (to_neg, -1)):
+        ev.terminal, ev.direction = True, d
+    reversal.terminal = True
+    t, y, mode, pieces = 0.0, np.zeros(3), 0, []  # mode 0 stick, +-1 slip
+    while t < t_end:
+        if mode == 0:
+            sol = solve_ivp(stick, (t, t_end), y, method="DOP853", rtol=RTOL, atol=ATOL,
+                            events=[to_pos, to_neg], dense_output=True)
+        else:
+            reversal.direction = -mode
+            sol = solve_ivp(slip, (t, t_end), y, method="DOP853", rtol=RTOL, atol=ATOL,
+                            events=[reversal], dense_output=True)
+        pieces.append((t, sol.t[-1], sol.sol))
+        t, y = sol.t[-1], sol.y[:, -1].copy()
+        if sol.status == 1:  # a switch
+            if mode == 0:
+                mode = 1 if sol.t_events[0].size else -1
+                y[2] = mode * fs
+            else:
+                mode, y[1] = 0, 0.0
+
+    def x(tt):
+        out = np.empty_like(tt)
+        for a, b, piece in pieces:
+            m = (tt >= a) & (tt <= b)
+            if m.any():
+                out[m] = piece(tt[m])[0]
+        return out
+
+    return x
+
+
+@pytest.fixture(scope="module")
+def jenkins_branch():
+    s = jenkins_system(JEN["k"], JEN["kt"], JEN["fs"], JEN["c"])
+    br = hbm_frf(s, np.array([JEN["force"]]), omega_range=(0.6, 2.0), harmonics=7)
+    return s, br
+
+
+@pytest.mark.parametrize("omega", [1.1, 1.2, 1.3])
+def test_jenkins_hbm_matches_time_integration(jenkins_branch, omega):
+    s, br = jenkins_branch
+    H = br.harmonics
+    assert br.folds.size == 0 and br.stable.all()
+    X_branch = on_segment(br, slice(None), omega)
+    X, J = hb_point(s, H, omega, X_branch, np.array([JEN["force"]]))
+    assert hill(s.M, s.C, H, omega, J).stable
+    # from rest, 100 periods (viscous decay exp(-c t / 2) <= 6e-6 of the initial
+    # transient, friction damping besides)
+    a_ti, peak_ti = last_period(jenkins_time_series(omega, 100), omega, 100)
+    # harmonics 0..7 (n_time 112): measured relative errors of the first harmonic
+    # 1.4e-5, 2.3e-4, 4.4e-4 and of the peak 2.2e-5, 2.7e-4, 4.4e-4 at 1.1, 1.2, 1.3 rad/s
+    assert first_harmonic(H, X) == pytest.approx(a_ti, rel=2e-3)
+    assert peak(H, X) == pytest.approx(peak_ti, rel=2e-3)
+    # the branch's points are coarse here (x_ref, the stuck linear peak, is 5x the
+    # response): cubic interpolation measured 4.3e-3, 6.2e-3, 4.2e-4
+    assert first_harmonic(H, X_branch) == pytest.approx(a_ti, rel=2e-2)
+
+
+# ------------------------------------------------------- 7. the jump (two folds)
+
+
+def test_gap_oscillator_folds_and_middle_branch_unstable(gap_branch):
+    s, br = gap_branch
+    assert br.folds.size >= 2
+    first, last = br.folds[0], br.folds[-1]
+    # the frequency rises along the upper branch up to the first fold (the peak of the
+    # resonance), falls over the middle branch and rises again past the last fold
+    assert np.all(np.diff(br.omega[:first]) > 0)
+    assert np.all(np.diff(br.omega[last:]) > 0)
+    assert br.omega[last - 1] < br.omega[first] - 0.05
+    # everything outside the folds is stable; the middle branch is unstable (robust to
+    # a spurious isolated point or tiny fold pair near the top from the AFT's kinks:
+    # at least 3/4 of the middle points; measured: all 6)
+    outside = np.r_[0:first, last:br.omega.size]
+    assert br.stable[outside].all()
+    middle = br.stable[first:last]
+    assert middle.size >= 3 and (~middle).mean() >= 0.75
+
+
+def test_gap_oscillator_jump_by_time_integration(gap_branch):
+    s, br = gap_branch
+    H = br.harmonics
+    first, last = br.folds[0], br.folds[-1]
+    middle = [i for i in range(first, last) if not br.stable[i]]
+    i_mid = middle[len(middle) // 2]
+    omega = br.omega[i_mid]
+    force = np.array([GAP["force"]])
+    X_up, J_up = hb_point(s, H, omega, on_segment(br, slice(0, first), omega), force)
+    X_lo, J_lo = hb_point(s, H, omega, on_segment(br, slice(last, None), omega), force)
+    X_mid, J_mid = hb_point(s, H, omega, br.X[i_mid], force)
+    # three solutions at one frequency, the outer two stable, the middle one a saddle
+    # (measured Floquet exponents +0.063 and -0.163: they sum to -c)
+    a_up, a_mid, a_lo = (first_harmonic(H, X) for X in (X_up, X_mid, X_lo))
+    assert a_up > a_mid > a_lo
+    assert hill(s.M, s.C, H, omega, J_up).stable and hill(s.M, s.C, H, omega, J_lo).stable
+    exps = hill(s.M, s.C, H, omega, J_mid).exponents
+    assert exps.real.max() > 1e-3
+    D = H.derivative(omega)
+    periods = 120
+
+    def steady(X):
+        y0 = [(H.synthesis @ X)[0, 0], (H.synthesis @ (D @ X))[0, 0]]
+        return last_period(gap_time_series(omega, y0, periods), omega, periods)
+
+    up, lo, mid = steady(X_up), steady(X_lo), steady(X_mid)
+    # each stable start stays on its own branch: measured 4.6e-4 (upper, the harmonic
+    # truncation of the contact force) and 1e-9 (lower, out of contact: linear)
+    assert up[0] == pytest.approx(a_up, rel=2e-3)
+    assert lo[0] == pytest.approx(a_lo, rel=1e-6)
+    assert up[0] > 2 * lo[0]
+    # the middle start leaves its branch and settles on one of the stable states
+    # (measured: on the upper one within 30 periods, from the HB truncation error)
+    assert abs(mid[0] - a_mid) > 0.05 * a_mid
+    assert min(abs(mid[0] - up[0]) / up[0], abs(mid[0] - lo[0]) / lo[0]) < 1e-6
+
+
+def test_hill_exponents_of_a_linear_oscillator():
+    """Without elements the Floquet exponents are those of m x'' + c x' + k x: real
+    part -c / (2 m) (their imaginary parts are defined modulo the harmonics of omega)."""
+    c = 0.1
+    s = System(np.eye(1), np.eye(1), C=c * np.eye(1))
+    H = Harmonics.of(5)
+    for omega in (0.3, 1.0, 2.7):
+        st = hill(s.M, s.C, H, omega, H.dynamic_stiffness(s.M, s.C, s.K, omega))
+        assert st.stable
+        np.testing.assert_allclose(st.exponents.real, -c / 2, atol=1e-10)
+        w_d = np.sqrt(1 - c**2 / 4)
+        # Im lambda = +-w_d + h omega for some integer h
+        im = st.exponents.imag[:, None] + np.array([w_d, -w_d])
+        dist = np.abs(np.mod(im / omega + 0.5, 1.0) - 0.5).min(axis=1)
+        assert dist.max() < 1e-9
+
+
+def test_static_equilibrium_of_a_coupled_clamped_pair():
+    """The stuck equilibrium of a pair whose normal and tangential motions K couples
+    (full Newton steps cycled here between slip states: the line search is needed)."""
+    law = FrictionLaw(gamma=0.01, mu_static=0.4, mu_dynamic=0.4, decay=0.0)
+    K = np.array([[2.0, -0.5], [-0.5, 1.0]])
+    Q = np.array([[0.0, 1.0], [1.0, 0.0], [0.0, 0.0]])
+    s = System(np.diag([1.0, 1.5]), K, static_force=np.array([0.0, -1.0]))
+    s.add(ContactPairs(Q, area=1.0, eps_n=50.0, eps_t_max=1e9, law=law))
+    x, _, _ = s.static_equilibrium()
+    # the stuck solution: K x + (k_T x_0, eps_N x_1) = (0, -1), |x_0| < gamma
+    assert abs(x[0]) < law.gamma and x[1] < 0
+
+
+# --------------------------------------------------- preloads, mu_S, dissipation, folds
+
+
+def test_static_equilibrium_of_preloaded_elements():
+    rng = np.random.default_rng(1)
+    s = mixed_system(rng)  # a gap spring with gap -0.3 and a pair with gap -0.2
+    x, _, _ = s.static_equilibrium()
+    f, _, _ = s.internal_force(x, [e.initial_state() for e in s.elements])
+    # zero to the solver's relative tolerance (newton.TOLERANCE) of the preload forces
+    assert np.abs(s.K @ x + f).max() < 1e-9 * np.abs(f).max()
+
+
+def test_hbm_follows_a_sharp_resonance_to_the_end():
+    s = System(np.eye(1), np.eye(1), C=0.04 * np.eye(1)).add(UnilateralSpring([1.0], 4.0, 0.5))
+    br = hbm_frf(s, np.array([0.05]), omega_range=(0.5, 2.0), harmonics=7, max_points=150)
+    assert br.omega.min() > 0.0 and br.omega[-1] >= 2.0
