@@ -4,8 +4,9 @@ Every ``import`` and ``from ... import`` statement of every module under
 src/slipdamp is read from the source (those inside functions included) and
 resolved to the module it loads.  The layers, top to bottom::
 
-    cli -> jobs -> report -> figures, interop -> studies -> analysis, solver, modes
-        -> record -> contact -> model, excitation -> config -> errors, io, provenance
+    cli -> jobs -> report -> figures, interop -> studies -> nonlinear
+        -> analysis, solver, modes -> record -> contact -> model, excitation -> config
+        -> errors, io, provenance
 
 A module may import its own package's modules and anything in a lower layer.
 """
@@ -28,6 +29,7 @@ RANK = {
     "figures": 6,
     "interop": 6,
     "studies": 5,
+    "nonlinear": 4.5,
     "analysis": 4,
     "solver": 4,
     "modes": 4,

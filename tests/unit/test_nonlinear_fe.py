@@ -1,0 +1,146 @@
+"""The FE model reduced to a frequency-domain System (nonlinear/fe.py).
+
+On the 100-mm test beam with its 50-mm debond (27 pairs): the reduction is exact
+for the open modes below the cut-off, its stuck modes are those of the full FE
+model with the linearised pair springs, and they lie within 1 % of slipdamp's
+bonded limit for B1 (the finite penalties: 0.6 % below at 0.01 MPa).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.linalg as sla
+import scipy.sparse as sp
+from helpers import DEBOND, SHORT
+from scipy.sparse.linalg import eigsh
+
+from slipdamp.config import case_config
+from slipdamp.model import build_model
+from slipdamp.nonlinear.fe import (
+    default_amplitudes,
+    fe_system,
+    mode_index,
+    stuck_mode_labels,
+)
+from slipdamp.solver.reduced.problem import initial_state, prepare
+
+CLAMPED = [*SHORT, DEBOND, "contact.clamping_pressure_mpa=0.01"]
+
+
+@pytest.fixture(scope="module")
+def clamped():
+    cfg = case_config("pristine", CLAMPED)
+    model = build_model(cfg)
+    return cfg, model, fe_system(cfg, model)
+
+
+def _frequencies(K, M):
+    return np.sqrt(np.maximum(sla.eigh(K, M, eigvals_only=True), 0.0)) / (2 * np.pi)
+
+
+@pytest.mark.parametrize("extra", [[], ["excitation.gravity_m_s2=9.81"]])
+def test_the_reduction_is_exact_for_the_open_modes(clamped, extra):
+    cfg, model, fe = clamped
+    if extra:  # gravity gives f_0 a coordinate of its own
+        cfg = case_config("pristine", CLAMPED + extra)
+        fe = fe_system(cfg, model, references=False)
+        assert fe.static_index == fe.n - 1
+    else:  # a clamping pressure alone is a combination of the pair forces
+        assert fe.static_index is None
+    f = _frequencies(fe.system.K, fe.system.M)
+    n_m = fe.n_modes
+    assert n_m >= 4
+    np.testing.assert_allclose(f[:n_m], fe.open_frequencies_hz, rtol=1e-7)
+    assert f[n_m] > fe.cutoff_hz
+    # the outputs are exact: P^T T = [0, I] on the pair and load rows
+    u = fe.displacement(np.eye(fe.n)[:, fe.load_index])
+    assert u[3 * model.load_node: 3 * model.load_node + 3] @ model.load_direction == (
+        pytest.approx(1.0, abs=1e-9)
+    )
+
+
+def test_static_equilibrium_is_that_of_the_reduced_solver(clamped):
+    cfg, model, fe = clamped
+    pc = fe.pair_coordinates()
+    assert pc.shape == (fe.n_pairs, 3) == (27, 3)
+    assert fe.labels[pc[0, 0]] == "pair0.g_n" and fe.labels[fe.load_index] == "u_load"
+    x0, _, _ = fe.system.static_equilibrium()
+    g = x0[pc]
+    assert np.all(g[:, 0] < 0)  # the clamping pressure closes every pair
+    # slipdamp's transient solver starts from the same state (to its Newton tolerance)
+    problem = prepare(cfg, model)
+    y = initial_state(model, problem).arrays.y
+    np.testing.assert_allclose(g, y[: 3 * fe.n_pairs].reshape(-1, 3), rtol=0, atol=3e-11)
+    assert x0[fe.load_index] == pytest.approx(y[3 * fe.n_pairs], rel=1e-4)
+
+
+def test_stuck_modes_are_those_of_the_full_model_with_the_pair_springs(clamped):
+    cfg, model, fe = clamped
+    system, e = fe.system, fe.system.elements[0]
+    x0, states, _ = system.static_equilibrium()
+    u0 = (e.Q @ x0).reshape(-1, 3)
+    f_u = e.step(u0, e.stick_state(u0, states[0])).f_u
+    iface = fe.contact.interface(model)
+    rows, cols, vals = [], [], []
+    for p in range(fe.n_pairs):
+        R = np.vstack([iface.normal[p], iface.t1[p], iface.t2[p]])
+        B = np.hstack([-R, R])  # (g_N, g_T1, g_T2) from (u_lower, u_upper)
+        dofs = np.r_[3 * iface.lower[p] + np.arange(3), 3 * iface.upper[p] + np.arange(3)]
+        k = B.T @ (0.5 * (f_u[p] + f_u[p].T)) @ B
+        rows.append(np.repeat(dofs, 6))
+        cols.append(np.tile(dofs, 6))
+        vals.append(k.ravel())
+    n = model.n_dofs
+    springs = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                            shape=(n, n))
+    free = model.free_dofs
+    K = (model.K + springs)[free][:, free].tocsc()
+    w2 = eigsh(K, k=4, M=sp.diags(model.mass[free]).tocsc(), sigma=-(2 * np.pi) ** 2,
+               which="LM", v0=np.ones(free.size), return_eigenvectors=False)
+    full = np.sort(np.sqrt(w2)) / (2 * np.pi)
+    reduced = system.stuck_modes().omega[:4] / (2 * np.pi)
+    np.testing.assert_allclose(reduced, full, rtol=2e-4)
+
+
+def test_stuck_b1_within_one_percent_of_the_bonded_limit(clamped):
+    cfg, model, fe = clamped
+    labels = stuck_mode_labels(fe, model)
+    assert labels[0] == "B1" and {"B1", "T1", "L1", "B2"} <= set(labels)
+    i = mode_index(fe, model, "B1")
+    f_stuck = fe.system.stuck_modes().omega[i] / (2 * np.pi)
+    bonded, open_ = fe.bonded_limit_hz["B1"], fe.open_limit_hz["B1"]
+    # the finite penalties: 0.6 % below the bonded beam, far above the open one
+    assert abs(f_stuck / bonded - 1) < 0.01
+    assert f_stuck / bonded - 1 == pytest.approx(-0.0062, abs=0.001)
+    assert f_stuck > open_ + 0.8 * (bonded - open_)
+
+
+def test_mode_index_names_the_labels_there_are(clamped):
+    cfg, model, fe = clamped
+    with pytest.raises(ValueError, match="'B9'.*there are B1"):
+        mode_index(fe, model, "B9")
+
+
+def test_default_amplitudes_span_stick_to_slip(clamped):
+    cfg, model, fe = clamped
+    i = mode_index(fe, model, "B1")
+    a = default_amplitudes(fe, i, levels=5)
+    phi = fe.system.stuck_modes().shapes[:, i]
+    pc = fe.pair_coordinates()
+    t = np.hypot(phi[pc[:, 1]], phi[pc[:, 2]]).max()
+    assert a.size == 5 and np.all(np.diff(a) > 0)
+    assert a[0] * t == pytest.approx(0.01 * fe.contact.gamma_crit)
+    assert 100 * a[0] <= a[-1] <= 100 * fe.contact.gamma_crit / t * (1 + 1e-12)
+
+
+def test_pristine_and_open_interface_models():
+    cfg = case_config("pristine", SHORT)
+    with pytest.raises(ValueError, match="no contact pairs"):
+        fe_system(cfg)
+    cfg = case_config("pristine", [*SHORT, DEBOND])
+    fe = fe_system(cfg, references=False)
+    # no clamping: the unloaded pairs are open, the stuck modes are the open ones
+    f = fe.system.stuck_modes().omega[: fe.n_modes] / (2 * np.pi)
+    np.testing.assert_allclose(f, fe.open_frequencies_hz, rtol=1e-7)
+    assert fe.system.C is None
