@@ -30,6 +30,16 @@ INP_STEPS = ("frequency", "transient")
 INP_INTERFACES = ("open", "bonded", "contact")
 BUILTIN_STUDIES = ("cof", "pattern", "position", "size", "elastic-slip")
 SOLVER_KINDS = ("explicit", "reduced")
+#: methods and defaults of ``nlmodes`` (jobs/nlmodes.py METHODS, DEFAULT_HARMONICS;
+#: nonlinear/fe.py DEFAULT_CUTOFF_HZ, DEFAULT_LEVELS), checked by tests/system/test_nlmodes_cli.py
+NLMODES_METHODS = ("epmc", "qsma")
+NLMODES_HARMONICS = 3
+NLMODES_CUTOFF_HZ = 5000.0
+NLMODES_LEVELS = 30
+#: defaults of ``hbm`` (jobs/hbm.py DEFAULT_HARMONICS; nonlinear/fe.py DEFAULT_CUTOFF_HZ),
+#: checked by tests/system/test_hbm_cli.py
+HBM_HARMONICS = 3
+HBM_CUTOFF_HZ = 5000.0
 
 
 def _add_config(p: argparse.ArgumentParser) -> None:
@@ -122,6 +132,61 @@ def cmd_modes(args) -> int:
     for p in write_modes(modal, out, figure=not args.no_figure):
         print(f"wrote {p}")
     return 0
+
+
+def cmd_nlmodes(args) -> int:
+    from .jobs.nlmodes import (
+        format_backbone,
+        parse_amplitudes,
+        prepare_nlmodes,
+        run_nlmodes,
+        write_nlmodes,
+    )
+
+    amplitudes = None if args.amplitudes is None else parse_amplitudes(args.amplitudes)
+    cfg = _config(args)
+    setup = prepare_nlmodes(
+        cfg,
+        args.mode,
+        method=args.method,
+        amplitudes=amplitudes,
+        harmonics=args.harmonics,
+        cutoff_hz=args.cutoff_hz,
+        levels=args.levels,
+        name=args.case or Path(args.config).stem,
+    )
+    print(setup.describe())
+    out = _out_dir(args.out)
+    result = run_nlmodes(setup)
+    print(format_backbone(result))
+    for p in write_nlmodes(result, out, figure=not args.no_figure):
+        print(f"wrote {p}")
+    return 0
+
+
+def cmd_hbm(args) -> int:
+    from .jobs.hbm import ProgressLine, parse_band, parse_forces, prepare_hbm, run_hbm, write_hbm
+
+    band = parse_band(args.frequency_hz)
+    forces = parse_forces(args.amplitude_n)
+    cfg = _config(args)
+    setup = prepare_hbm(
+        cfg,
+        band,
+        forces,
+        harmonics=args.harmonics,
+        cutoff_hz=args.cutoff_hz,
+        run_dir=args.run,
+        name=args.case or Path(args.config).stem,
+    )
+    print(setup.describe())
+    out = _out_dir(args.out)
+    result = run_hbm(setup, progress=ProgressLine(sys.stdout))
+    for p in write_hbm(result, out, figure=not args.no_figure):
+        print(f"wrote {p}")
+    for c in result.failed:
+        print(f"error: hbm: F = {c.force_n:g} N: {c.error}", file=sys.stderr)
+    return 1 if result.failed else 0
 
 
 def cmd_show(args) -> int:
@@ -334,6 +399,55 @@ def _parse_modes(sub) -> None:
     p.set_defaults(func=cmd_modes)
 
 
+def _parse_nlmodes(sub) -> None:
+    p = sub.add_parser(
+        "nlmodes",
+        help="backbone of a nonlinear mode (frequency, damping vs amplitude): "
+        "DIR/backbone.json and DIR/backbone.png",
+    )
+    _add_config(p)
+    p.add_argument("--mode", required=True, metavar="LABEL", help="mode label: B1, T1, ...")
+    p.add_argument("--method", choices=NLMODES_METHODS, default="epmc",
+                   help="extended periodic motion concept (default) or quasi-static modal analysis")
+    p.add_argument(
+        "--amplitudes", metavar="A1,A2,...",
+        help="modal amplitudes (kg^0.5 m), ascending (default: log-spaced from the stuck "
+        "limit to gross slip or opening)",
+    )
+    p.add_argument("--levels", type=int, default=None, metavar="N",
+                   help=f"number of automatic amplitudes (default {NLMODES_LEVELS})")
+    p.add_argument("--harmonics", type=int, default=None, metavar="H",
+                   help=f"epmc: harmonics 0..H (default {NLMODES_HARMONICS})")
+    p.add_argument("--cutoff-hz", type=float, default=NLMODES_CUTOFF_HZ, metavar="F",
+                   help=f"open-interface modes kept up to F (default {NLMODES_CUTOFF_HZ:g} Hz)")
+    p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("--no-figure", action="store_true", help="skip DIR/backbone.png")
+    p.set_defaults(func=cmd_nlmodes)
+
+
+def _parse_hbm(sub) -> None:
+    p = sub.add_parser(
+        "hbm",
+        help="forced response by harmonic balance (amplitude vs frequency, stability): "
+        "DIR/frf.json and DIR/frf.png",
+    )
+    _add_config(p)
+    p.add_argument("--frequency-hz", required=True, metavar="A,B",
+                   help="from A to B Hz (continuation follows folds; B < A sweeps down)")
+    p.add_argument("--amplitude-n", required=True, metavar="F1,F2,...",
+                   help="amplitudes (N) of the force F cos(2 pi f t) at the load point, "
+                   "one curve each")
+    p.add_argument("--harmonics", type=int, default=None, metavar="H",
+                   help=f"harmonics 0..H (default {HBM_HARMONICS})")
+    p.add_argument("--run", metavar="RUN_DIR",
+                   help="overlay the sweep FRF |H| x F of this run (its analysis.h5)")
+    p.add_argument("--cutoff-hz", type=float, default=HBM_CUTOFF_HZ, metavar="F",
+                   help=f"open-interface modes kept up to F (default {HBM_CUTOFF_HZ:g} Hz)")
+    p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("--no-figure", action="store_true", help="skip DIR/frf.png")
+    p.set_defaults(func=cmd_hbm)
+
+
 def _parse_show(sub) -> None:
     p = sub.add_parser("show", help="draw the model schematic (PNG, SVG or PDF)")
     _add_config(p)
@@ -432,6 +546,8 @@ SUBCOMMANDS = (
     _parse_init,
     _parse_validate,
     _parse_modes,
+    _parse_nlmodes,
+    _parse_hbm,
     _parse_show,
     _parse_export_inp,
     _parse_run,

@@ -1,0 +1,399 @@
+"""The ``slipdamp hbm`` job: the forced response of a debonded beam by harmonic balance.
+
+The model is reduced to a frequency-domain system (nonlinear/fe.py) and driven
+by the force F cos(2 pi f t) at the load point along the load direction (in
+the system's hybrid coordinates the unit vector of the load-point coordinate,
+FESystem.load_index).  For each force amplitude F the periodic response over
+harmonics 0..H (0 carries the static clamping offset) is followed from the
+first frequency of the band to the second by arc-length continuation, which
+passes folds, and every point's stability is Hill's (nonlinear/hbm.py).
+
+DIR/frf.json  written atomically: force_n (the forces), frequency_hz,
+              tip_amplitude_mm (first harmonic of the load-point displacement
+              along the load direction) and stable (one list per force, the
+              points in the order of the branch), folds_hz (per force, the
+              points next to a fold), complete (per force: the branch reached
+              the end of the band), error (per force: null, or why its
+              continuation failed; its lists are then empty), stuck_modes_hz
+              (the stuck linear modes in the band, label -> Hz), harmonics,
+              cutoff_hz, case, config_hash, wall_time_s and the model's sizes
+DIR/frf.png   the figure (figures/forced_response.py); with ``--run`` the
+              sweep FRF |H(f)| x F of that run's analysis.h5 overlaid
+
+:func:`prepare_hbm` checks every input (InputError naming the option or key)
+before anything is computed that a wrong input would waste, and before
+anything is written.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from threadpoolctl import threadpool_limits
+
+from ..config import Config, config_hash
+from ..errors import InputError, RunError
+from ..figures.forced_response import plot_forced_response
+from ..io import write_json
+from ..model import Model, build_model
+from ..nonlinear.fe import DEFAULT_CUTOFF_HZ, FESystem, fe_system, stuck_mode_labels
+from ..nonlinear.hbm import Branch, hbm_frf
+from ..record import analysis_file
+
+#: harmonics 0..DEFAULT_HARMONICS of the forced response
+DEFAULT_HARMONICS = 3
+#: the analysis file of a run directory read by ``--run``, and its datasets
+SWEEP_FILE = "analysis.h5"
+SWEEP_DATASETS = ("frf/frequency", "frf/H")
+
+
+def _numbers(option: str, text: str) -> np.ndarray:
+    items = [s.strip() for s in text.split(",")]
+    try:
+        v = np.array([float(s) for s in items])
+    except ValueError:
+        raise InputError(option, f"{text!r} is not a comma-separated list of numbers") from None
+    if not np.all(np.isfinite(v)) or np.any(v <= 0):
+        raise InputError(option, f"{text!r}: must be positive and finite")
+    return v
+
+
+def parse_band(text: str) -> tuple[float, float]:
+    """``"A,B"`` -> (A, B) Hz, two different positive numbers (InputError otherwise).
+
+    B < A follows the branch downwards in frequency.
+    """
+    v = _numbers("--frequency-hz", text)
+    if v.size != 2:
+        raise InputError("--frequency-hz", f"{text!r}: give two frequencies A,B (Hz)")
+    if v[0] == v[1]:
+        raise InputError("--frequency-hz", f"{text!r}: the two frequencies must differ")
+    return float(v[0]), float(v[1])
+
+
+def parse_forces(text: str) -> np.ndarray:
+    """``"F1,F2,..."`` -> positive force amplitudes (N) (InputError otherwise)."""
+    return _numbers("--amplitude-n", text)
+
+
+def _check_config(cfg: Config, model: Model) -> None:
+    if not model.pairs.n_pairs:
+        raise InputError("debond", "the model has no contact pairs (a pristine beam): "
+                                   "hbm needs a [[debond]]")
+    c = cfg.contact
+    if c.decay_s_per_m > 0 and c.mu_s != c.mu_d:
+        raise InputError("contact.decay_s_per_m", "a velocity-dependent friction coefficient "
+                                                  "is not supported in the frequency domain")
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """The FRF of a swept-sine run (its analysis.h5), overlaid on the figure."""
+
+    run_dir: Path
+    frequency_hz: np.ndarray  #: (n_f,)
+    H: np.ndarray  #: (n_f,) complex, load-point displacement over load (m/N)
+
+
+def read_sweep(run_dir: str | Path, band_hz: tuple[float, float]) -> Sweep:
+    """The FRF of ``run_dir``/analysis.h5 (InputError naming ``--run`` and the file)."""
+    d = Path(run_dir)
+    if not d.is_dir():
+        raise InputError("--run", f"{d}: not a directory")
+    path = d / SWEEP_FILE
+    if not path.is_file():
+        raise InputError("--run", f"{path}: no such file (a run directory analysed by "
+                                  f"`slipdamp run` or `slipdamp analyze`)")
+    try:
+        data = analysis_file.read(path, list(SWEEP_DATASETS))
+    except (OSError, KeyError) as exc:
+        raise InputError("--run", f"{path}: cannot read {' and '.join(SWEEP_DATASETS)}: "
+                                  f"{exc}") from None
+    f = np.asarray(data["frf/frequency"], dtype=float)
+    H = np.asarray(data["frf/H"], dtype=complex)
+    lo, hi = min(band_hz), max(band_hz)
+    if f.shape != H.shape or not np.any((f >= lo) & (f <= hi)):
+        span = f"{f.min():g}..{f.max():g} Hz" if f.size else "no frequency"
+        raise InputError("--run", f"{path}: its FRF ({span}) has no point in the band "
+                                  f"{lo:g}..{hi:g} Hz")
+    return Sweep(d, f, H)
+
+
+@dataclass(frozen=True)
+class HBMSetup:
+    """A checked ``hbm`` job, ready to run."""
+
+    cfg: Config
+    name: str  #: case or file name, for titles
+    model: Model
+    fe: FESystem
+    band_hz: tuple[float, float]  #: from, to
+    forces_n: np.ndarray  #: force amplitudes (N)
+    harmonics: int  #: H (harmonics 0..H)
+    stuck_modes_hz: dict[str, float]  #: the stuck linear modes in the band, label -> Hz
+    sweep: Sweep | None
+
+    def describe(self) -> str:
+        """What will be computed, for the command line."""
+        fe = self.fe
+        f0, f1 = self.band_hz
+        modes = ", ".join(f"{k} {v:.3f} Hz" for k, v in self.stuck_modes_hz.items())
+        forces = ", ".join(f"{F:g}" for F in self.forces_n)
+        lines = [
+            f"{self.name}: {fe.n_pairs} contact pairs, {fe.n_modes} open modes below "
+            f"{fe.cutoff_hz:g} Hz, {fe.n} coordinates",
+            f"stuck modes in {min(f0, f1):g}..{max(f0, f1):g} Hz: {modes or 'none'}",
+            f"harmonic balance, harmonics 0..{self.harmonics}, {f0:g} -> {f1:g} Hz, "
+            f"force {forces} N at the load point",
+        ]
+        if self.sweep is not None:
+            lines.append(f"sweep FRF of {self.sweep.run_dir / SWEEP_FILE}")
+        return "\n".join(lines)
+
+
+def prepare_hbm(
+    cfg: Config,
+    band_hz: tuple[float, float],
+    forces_n,
+    harmonics: int | None = None,
+    cutoff_hz: float = DEFAULT_CUTOFF_HZ,
+    run_dir: str | Path | None = None,
+    name: str = "",
+    model: Model | None = None,
+) -> HBMSetup:
+    """Check the inputs and reduce the model (InputError on bad input).
+
+    Parameters
+    ----------
+    cfg : Config
+    band_hz : (float, float)
+        The first and last frequency (Hz), positive and different.
+    forces_n : sequence of float
+        Force amplitudes F (N), positive: one curve each.
+    harmonics : int, optional
+        The highest harmonic H (0..H); default :data:`DEFAULT_HARMONICS`.
+    cutoff_hz : float
+        Open modes kept (nonlinear/fe.py).
+    run_dir : path, optional
+        A run directory whose analysis.h5 FRF is overlaid on the figure.
+    name : str
+        The case or file name, for the title.
+    model : Model, optional
+        The model of ``cfg`` when already built.
+    """
+    f0, f1 = (float(f) for f in band_hz)
+    if not (math.isfinite(f0) and math.isfinite(f1) and f0 > 0 and f1 > 0 and f0 != f1):
+        raise InputError("--frequency-hz", f"must be two different positive frequencies, "
+                                           f"got {f0:g},{f1:g}")
+    forces = np.atleast_1d(np.asarray(forces_n, dtype=float))
+    if forces.ndim != 1 or not forces.size or not np.all(np.isfinite(forces) & (forces > 0)):
+        raise InputError("--amplitude-n", f"must be positive forces (N), got {forces_n!r}")
+    harmonics = DEFAULT_HARMONICS if harmonics is None else harmonics
+    if harmonics < 1:
+        raise InputError("--harmonics", f"must be >= 1, got {harmonics}")
+    if not (math.isfinite(cutoff_hz) and cutoff_hz > 0):
+        raise InputError("--cutoff-hz", f"must be positive, got {cutoff_hz}")
+    sweep = None if run_dir is None else read_sweep(run_dir, (f0, f1))
+    model = build_model(cfg) if model is None else model
+    _check_config(cfg, model)
+    try:
+        fe = fe_system(cfg, model, cutoff_hz=cutoff_hz, references=False)
+    except np.linalg.LinAlgError as exc:
+        raise RunError(f"hbm: the reduction failed: {exc}") from None
+    except ValueError as exc:  # no mode below the cut-off
+        raise InputError("--cutoff-hz", str(exc)) from None
+    try:
+        stuck = fe.system.stuck_modes().omega / (2 * np.pi)
+        labels = stuck_mode_labels(fe, model)
+    except RuntimeError as exc:  # the static equilibrium
+        raise RunError(f"hbm: {exc}") from None
+    lo, hi = min(f0, f1), max(f0, f1)
+    in_band = {lab: float(f) for lab, f in zip(labels, stuck, strict=False) if lo <= f <= hi}
+    return HBMSetup(
+        cfg=cfg, name=name, model=model, fe=fe, band_hz=(f0, f1), forces_n=forces,
+        harmonics=int(harmonics), stuck_modes_hz=in_band, sweep=sweep,
+    )
+
+
+@dataclass(frozen=True)
+class HBMCurve:
+    """The branch of one force amplitude, or why the continuation failed."""
+
+    force_n: float
+    branch: Branch | None  #: None when the continuation failed
+    load_index: int
+    band_hz: tuple[float, float]
+    wall_time_s: float
+    error: str | None = None  #: the failure, with the points done and the last frequency
+
+    @property
+    def frequency_hz(self) -> np.ndarray:
+        return np.zeros(0) if self.branch is None else self.branch.omega / (2 * np.pi)
+
+    @property
+    def tip_amplitude_m(self) -> np.ndarray:
+        """First-harmonic amplitude of the load-point displacement along the load."""
+        return np.zeros(0) if self.branch is None else self.branch.amplitude(self.load_index, 1)
+
+    @property
+    def stable(self) -> np.ndarray:
+        return np.zeros(0, dtype=bool) if self.branch is None else self.branch.stable
+
+    @property
+    def folds(self) -> np.ndarray:
+        """Indices of the points next to a fold."""
+        return np.zeros(0, dtype=int) if self.branch is None else self.branch.folds
+
+    @property
+    def folds_hz(self) -> np.ndarray:
+        return self.frequency_hz[self.folds]
+
+    @property
+    def complete(self) -> bool:
+        """The branch reached the end of the band (not stopped by the point limit)."""
+        f0, f1 = self.band_hz
+        f = self.frequency_hz
+        return bool(f.size and (f[-1] - f1) * (f1 - f0) >= 0)
+
+    def summary(self) -> str:
+        """One line: points, peak, folds, stability, time (or the failure)."""
+        if self.branch is None:
+            return f"F = {self.force_n:g} N: FAILED: {self.error} ({self.wall_time_s:.1f} s)"
+        f, a = self.frequency_hz, 1e3 * self.tip_amplitude_m
+        i = int(np.argmax(a))
+        n_bad = int(np.sum(~self.stable))
+        return (
+            f"F = {self.force_n:g} N: {f.size} points, peak {a[i]:.4g} mm at {f[i]:.3f} Hz, "
+            f"{self.folds.size} folds, "
+            + (f"{n_bad} unstable points" if n_bad else "all stable")
+            + (", INCOMPLETE (point limit)" if not self.complete else "")
+            + f" ({self.wall_time_s:.1f} s)"
+        )
+
+
+@dataclass(frozen=True)
+class HBMResult:
+    """The computed curves and what frf.json holds."""
+
+    setup: HBMSetup
+    curves: list[HBMCurve]
+    wall_time_s: float
+
+    @property
+    def failed(self) -> list[HBMCurve]:
+        """The curves whose continuation failed."""
+        return [c for c in self.curves if c.error is not None]
+
+    def to_dict(self) -> dict:
+        s, fe = self.setup, self.setup.fe
+        return {
+            "config_hash": config_hash(s.cfg),
+            "case": s.name,
+            "harmonics": list(range(s.harmonics + 1)),
+            "cutoff_hz": fe.cutoff_hz,
+            "n_open_modes": fe.n_modes,
+            "n_contact_pairs": fe.n_pairs,
+            "n_coordinates": fe.n,
+            "frequency_range_hz": list(s.band_hz),
+            "stuck_modes_hz": s.stuck_modes_hz,
+            "force_n": [c.force_n for c in self.curves],
+            "frequency_hz": [c.frequency_hz for c in self.curves],
+            "tip_amplitude_mm": [1e3 * c.tip_amplitude_m for c in self.curves],
+            "stable": [c.stable for c in self.curves],
+            "folds_hz": [c.folds_hz for c in self.curves],
+            "complete": [c.complete for c in self.curves],
+            "error": [c.error for c in self.curves],
+            "sweep_run": None if s.sweep is None else str(s.sweep.run_dir),
+            "wall_time_s": self.wall_time_s,
+        }
+
+
+class ProgressLine:
+    """One line of progress per curve on ``stream`` (points done, current frequency),
+    then the curve's summary.  On a terminal the line is rewritten in place every
+    ``interval_s``; otherwise (a log) a new line is printed every ``log_interval_s``."""
+
+    def __init__(self, stream=None, interval_s: float = 0.5, log_interval_s: float = 30.0):
+        self.stream = sys.stdout if stream is None else stream
+        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
+        self.interval_s = interval_s if self.tty else log_interval_s
+        self._last = time.perf_counter()
+
+    def point(self, force_n: float, n_points: int, frequency_hz: float) -> None:
+        now = time.perf_counter()
+        if now - self._last < self.interval_s:
+            return
+        self._last = now
+        text = f"F = {force_n:g} N: {n_points} points, {frequency_hz:.3f} Hz"
+        self.stream.write(f"\r{text} " if self.tty else f"{text}\n")
+        self.stream.flush()
+
+    def curve(self, curve: HBMCurve) -> None:
+        self.stream.write(("\r\033[K" if self.tty else "") + curve.summary() + "\n")
+        self.stream.flush()
+        self._last = time.perf_counter()
+
+
+def run_hbm(setup: HBMSetup, progress: ProgressLine | None = None,
+            max_points: int = 2000) -> HBMResult:
+    """Follow the branch of every force.
+
+    A force whose continuation fails (hbm_frf's RuntimeError: no solution at
+    the first frequency, or the step shrank below its minimum) gives a curve
+    with its error, and the others are still computed (the CLI then exits
+    with status 1).  BLAS runs single-threaded, as for nlmodes
+    (jobs/nlmodes.py run_nlmodes).
+    """
+    s = setup
+    t0 = time.perf_counter()
+    w_band = tuple(2 * np.pi * f for f in s.band_hz)
+    curves = []
+    for F in s.forces_n:
+        force = np.zeros(s.fe.n)
+        force[s.fe.load_index] = F
+        last = [0, w_band[0]]  # points done, current frequency
+
+        def cb(w, n_points, F=float(F), last=last):
+            last[:] = [n_points, w]
+            if progress is not None:
+                progress.point(F, n_points, w / (2 * np.pi))
+
+        t1 = time.perf_counter()
+        try:
+            with threadpool_limits(1, user_api="blas"):
+                b = hbm_frf(s.fe.system, force, w_band, harmonics=s.harmonics,
+                            max_points=max_points, progress=cb)
+            error = None
+        except (RuntimeError, np.linalg.LinAlgError) as exc:
+            b = None
+            error = f"{exc} (after {last[0]} points, at {last[1] / (2 * np.pi):.4f} Hz)"
+        c = HBMCurve(float(F), b, s.fe.load_index, s.band_hz, time.perf_counter() - t1, error)
+        curves.append(c)
+        if progress is not None:
+            progress.curve(c)
+    return HBMResult(s, curves, time.perf_counter() - t0)
+
+
+def write_hbm(result: HBMResult, out_dir: Path, figure: bool = True) -> list[Path]:
+    """Write DIR/frf.json and DIR/frf.png (failed curves left out of the figure, their
+    lists empty in the JSON); return the paths written."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    d = result.to_dict()
+    written = [write_json(out_dir / "frf.json", d)]
+    if figure:
+        s = result.setup
+        title = ((f"{s.name}: " if s.name else "")
+                 + f"forced response at the load point (HBM, harmonics 0..{s.harmonics})")
+        sweep = None if s.sweep is None else (s.sweep.frequency_hz, np.abs(s.sweep.H))
+        written += plot_forced_response(
+            d["force_n"], d["frequency_hz"], d["tip_amplitude_mm"], d["stable"],
+            [c.folds for c in result.curves], out_dir / "frf.png",
+            sweep=sweep, band_hz=s.band_hz, title=title,
+        )
+    return written
