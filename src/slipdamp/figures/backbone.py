@@ -66,3 +66,40 @@ def plot_backbone(
         if title:
             fig.suptitle(title)
         return save_figure(fig, path, formats=("png",))
+
+
+#: marker of each debond case in the damage-indicator view (others get "o")
+CASE_MARKERS = {"transverse-20": "o", "longitudinal-20": "s", "symmetric-20": "^",
+                "asymmetric-20": "v", "size-5": "<", "size-10": ">", "size-20": "D"}
+
+
+def plot_damage_indicator(cases, modes, shift_pct, zeta_max, path, title: str = "") -> list[Path]:
+    """The damage-indicator view: per mode and debond case, the largest damping
+    ratio of the backbone (%, log axis) against the frequency shift between the
+    stuck and open limits (% of stuck).  Points without an open limit are left
+    out.  Writes ``path`` (PNG); returns the paths."""
+    with style():
+        fig = Figure(figsize=(WIDTH_IN, 3.8), layout="constrained")
+        ax = fig.subplots()
+        colors = {m: f"C{i}" for i, m in enumerate(dict.fromkeys(modes))}
+        seen_case, seen_mode = set(), set()
+        for c, m, x, z in zip(cases, modes, shift_pct, zeta_max, strict=True):
+            if x is None or not z > 0:
+                continue
+            ax.plot(x, 100.0 * z, CASE_MARKERS.get(c, "o"), color=colors[m], ms=6, mfc="none")
+            seen_case.add(c)
+            seen_mode.add(m)
+        for m in colors:
+            if m in seen_mode:
+                ax.plot([], [], "o", color=colors[m], label=m)
+        for c in CASE_MARKERS:
+            if c in seen_case:
+                ax.plot([], [], CASE_MARKERS[c], color="0.3", mfc="none", label=c)
+        ax.set_yscale("log")
+        ax.set_xlabel("frequency shift open - stuck (% of stuck)")
+        ax.set_ylabel("largest damping ratio ζ (%)")
+        ax.grid(True, which="major", lw=0.4, alpha=0.5)
+        ax.legend(fontsize=SMALL, ncol=2, loc="best")
+        if title:
+            ax.set_title(title, fontsize=SMALL + 1)
+        return save_figure(fig, path, formats=("png",))

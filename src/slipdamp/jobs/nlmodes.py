@@ -127,6 +127,7 @@ def prepare_nlmodes(
     levels: int | None = None,
     name: str = "",
     model: Model | None = None,
+    fe: FESystem | None = None,
 ) -> NLModesSetup:
     """Check the inputs, reduce the model and find the mode (InputError on bad input).
 
@@ -149,6 +150,8 @@ def prepare_nlmodes(
         The case or file name, for the title.
     model : Model, optional
         The model of ``cfg`` when already built.
+    fe : FESystem, optional
+        Its reduction (at ``cutoff_hz``) when already made.
     """
     if method not in METHODS:
         raise InputError("--method", f"unknown method {method!r}; known: {', '.join(METHODS)}")
@@ -168,7 +171,7 @@ def prepare_nlmodes(
     model = build_model(cfg) if model is None else model
     _check_config(cfg, model)
     try:
-        fe = fe_system(cfg, model, cutoff_hz=cutoff_hz)
+        fe = fe_system(cfg, model, cutoff_hz=cutoff_hz) if fe is None else fe
     except np.linalg.LinAlgError as exc:
         raise RunError(f"nlmodes: the reduction failed: {exc}") from None
     except ValueError as exc:  # no mode below the cut-off

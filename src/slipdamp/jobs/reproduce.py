@@ -5,8 +5,11 @@
    elastic-slip study, all cases in one pool of workers (local processes, or
    a Dask cluster), each distinct case computed once in DIR/cases/<hash>/;
 3. per study: comparison, tables and overlays in DIR/studies/<name>/;
-4. DIR/report.html: every figure and table, the model pictures, our Table 1,
-   the paper's findings beside ours, wall times, configs and versions.
+4. the backbones of B1, B2, B3 and T1 of every debond case of the studies
+   (jobs/backbones.py) in DIR/nlmodes/, with the damage-indicator view;
+5. DIR/report.html: every figure and table, the model pictures, our Table 1,
+   the paper's findings beside ours, the nonlinear modes, wall times, configs
+   and versions.
 
 ``quick`` runs the same pipeline on coarse meshes and a 0.1-s sweep
 (studies/builtin.py). A finished case is reused by a later invocation, so an
@@ -18,7 +21,7 @@ from __future__ import annotations
 import json
 import os
 import time
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 
 from ..figures.schematic import plot_model
@@ -26,11 +29,13 @@ from ..io import write_json
 from ..model import build_model
 from ..modes.report import modal_analysis
 from ..provenance import git_commit
-from ..report import CaseInfo, ReportContext, Verification, write_report
+from ..report import CaseInfo, NonlinearModes, ReportContext, Verification, write_report
 from ..studies.builtin import ORDER, builtin_study
 from ..studies.compare import Comparison
 from ..studies.findings import all_findings, table_1
 from ..studies.spec import CaseSpec, Study, study_from_dict
+from .backbones import CASES as BACKBONE_CASES
+from .backbones import run_backbones
 from .modes import write_modes
 from .study import CaseStatus, finish_study, run_study
 
@@ -60,7 +65,11 @@ def reproduce(
     }
     statuses = _run_cases(out, specs, workers, scheduler, progress)
     comps, fig_dirs = _finish_studies(out, specs, statuses)
+    backbones = run_backbones(out, _debond_cases(specs), quick=quick,
+                              progress=print if progress else None)
     ctx = _context(out, specs, statuses, comps, fig_dirs, quick, solver, time.perf_counter() - t0)
+    ctx = replace(ctx, nonlinear_modes=NonlinearModes(backbones.table(), backbones.figure,
+                                                      backbones.skipped))
     report = write_report(out, ctx)
     index = {
         "quick": quick,
@@ -78,12 +87,19 @@ def reproduce(
             for s in statuses.values()
         },
         "failed": [s.label for s in statuses.values() if s.status == "failed"],
+        "backbones": {f"{r.case} {r.mode}": str(r.path.relative_to(out)) for r in backbones.rows},
         "findings": [asdict(f) for f in ctx.findings],
         "table_1": {fam: {k: asdict(v) for k, v in cols.items()}
                     for fam, cols in ctx.table_1.items()},
     }
     write_json(out / "reproduce.json", index)
     return index
+
+
+def _debond_cases(specs: dict[str, Study]) -> tuple[str, ...]:
+    """The named debond cases (jobs/backbones.py CASES) the studies are built on."""
+    used = {c.base for st in specs.values() for c in st.cases}
+    return tuple(c for c in BACKBONE_CASES if c in used)
 
 
 def _run_cases(out: Path, specs: dict[str, Study], workers, scheduler, progress):

@@ -59,6 +59,15 @@ class Verification:
 
 
 @dataclass(frozen=True)
+class NonlinearModes:
+    """The backbone stage: its table, the damage-indicator figure, what was left out."""
+
+    table: Table
+    figure: Path | None
+    skipped: list[str] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
 class ReportContext:
     """Everything the report shows."""
 
@@ -73,6 +82,7 @@ class ReportContext:
     notes: str = ""
     cpus: int | None = None
     git_commit: str | None = None
+    nonlinear_modes: NonlinearModes | None = None
 
 
 def _img(path: Path, caption: str) -> str:
@@ -141,6 +151,27 @@ def _findings(ctx: ReportContext) -> list[str]:
     ]
 
 
+def _nonlinear_modes(ctx: ReportContext) -> list[str]:
+    nm = ctx.nonlinear_modes
+    if nm is None:
+        return []
+    parts = [
+        "<h2 id='nlmodes'>Nonlinear modes: friction damping against amplitude</h2>",
+        "<p>Backbones of B1, B2, B3 and T1 of every debond case with the interface "
+        "held shut by a clamping pressure (docs/nonlinear.md). The figure is the "
+        "damage-indicator view: how much damping friction at the debond adds to each "
+        "mode against how far the debond shifts its frequency.</p>",
+    ]
+    if nm.figure is not None and Path(nm.figure).is_file():
+        parts.append(_img(nm.figure, "largest damping ratio against the stuck-open frequency "
+                                     "shift, per mode and debond case"))
+    parts.append(nm.table.to_html())
+    if nm.skipped:
+        items = "".join(f"<li>{html.escape(s)}</li>" for s in nm.skipped)
+        parts.append(f"<p>Not traced:</p><ul>{items}</ul>")
+    return parts
+
+
 def _cases(ctx: ReportContext) -> list[str]:
     rows = [[c.label, c.hash, c.status, num(c.wall_time_s, "{:.0f}")] for c in ctx.cases]
     parts = [
@@ -175,7 +206,8 @@ def write_report(out: Path, ctx: ReportContext) -> Path:
     parts += _models(ctx) + _verification(ctx)
     for name, comp in ctx.comparisons.items():
         parts += _study(name, comp, ctx.study_fig_dirs[name])
-    parts += _table_1(ctx) + _findings(ctx) + _cases(ctx) + _versions(ctx)
+    parts += _table_1(ctx) + _findings(ctx) + _nonlinear_modes(ctx) + _cases(ctx)
+    parts += _versions(ctx)
     parts.append("</body></html>")
     path = Path(out) / "report.html"
     write_text(path, "\n".join(parts))
