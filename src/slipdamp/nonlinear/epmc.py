@@ -19,8 +19,9 @@ dissipation per cycle D = xi pi omega sum_h h^2 ||X_h||_M^2, so
     zeta = D / (2 pi omega^2 sum_h h^2 ||X_h||_M^2) = xi / (2 omega),
 
 which for one harmonic is D / (2 pi omega^2 a^2).  The amplitude is the
-continuation parameter: each level starts from the previous ones extrapolated
-in log a.
+continuation parameter: each level starts from the last two converged ones
+extrapolated in log a, and if that fails from the last converged one itself;
+a level that still fails is reported (``converged``) and not used as a start.
 """
 
 from __future__ import annotations
@@ -125,27 +126,31 @@ def epmc(system: System, mode: int = 0, amplitudes=(1e-6,), harmonics=3,
 
     scale = np.empty(nc * n + 2)
     scale[-2:] = 1.0
-    z_hist: list[np.ndarray] = []
+    z_hist: list[tuple[float, np.ndarray]] = []  #: converged levels (a, z)
     out = {k: [] for k in ("omega", "zeta", "D", "ok", "X")}
-    for k, a in enumerate(a_all):
-        if len(z_hist) >= 2:
-            t = (np.log(a) - np.log(a_all[k - 1])) / (np.log(a_all[k - 1]) - np.log(a_all[k - 2]))
-            z0 = z_hist[-1] + t * (z_hist[-1] - z_hist[-2])
+    for a in a_all:
+        if len(z_hist) >= 2:  # extrapolated in log a from the last two converged levels
+            (a1, z1), (a2, z2) = z_hist[-2], z_hist[-1]
+            t = (np.log(a) - np.log(a2)) / (np.log(a2) - np.log(a1))
+            guesses = [z2 + t * (z2 - z1), z2]
         elif z_hist:
-            z0 = z_hist[-1].copy()
+            guesses = [z_hist[-1][1].copy()]
         else:
             X0 = np.zeros((nc, n))
             if H.has_zero:
                 X0[0] = x0
             X0[c1] = a * phi
-            z0 = np.concatenate([X0.ravel() / a, [1.0, (phi @ C @ phi) / w_l]])
+            guesses = [np.concatenate([X0.ravel() / a, [1.0, (phi @ C @ phi) / w_l]])]
         dyn = w_l**2 * a * m_ref
         scale[: nc * n] = dyn
         if H.has_zero:
             scale[:n] = max(dyn, np.abs(system.static_force).max())
-        sol = solve(lambda z, jac, a=a: residual(z, a, jac), z0, scale,
-                    **({"tol": tol} if tol else {}))
-        z_hist.append(sol.z)
+        for z0 in guesses:  # the extrapolation, then the last converged level itself
+            sol = solve(lambda z, jac, a=a: residual(z, a, jac), z0, scale,
+                        **({"tol": tol} if tol else {}))
+            if sol.converged:
+                z_hist.append((a, sol.z))
+                break
         X, w, xi = unpack(sol.z, a)
         cyc = aft.evaluate(system, H, X, jacobian=False).cycles
         d_el = sum(float(c.dissipation.sum()) for c in cyc)
