@@ -44,6 +44,7 @@ from ..model import Model, build_model
 from ..nonlinear.fe import DEFAULT_CUTOFF_HZ, FESystem, fe_system, stuck_mode_labels
 from ..nonlinear.hbm import Branch, hbm_frf
 from ..record import analysis_file
+from .nlmodes import check_config
 
 #: harmonics 0..DEFAULT_HARMONICS of the forced response
 DEFAULT_HARMONICS = 3
@@ -79,16 +80,6 @@ def parse_band(text: str) -> tuple[float, float]:
 def parse_forces(text: str) -> np.ndarray:
     """``"F1,F2,..."`` -> positive force amplitudes (N) (InputError otherwise)."""
     return _numbers("--amplitude-n", text)
-
-
-def _check_config(cfg: Config, model: Model) -> None:
-    if not model.pairs.n_pairs:
-        raise InputError("debond", "the model has no contact pairs (a pristine beam): "
-                                   "hbm needs a [[debond]]")
-    c = cfg.contact
-    if c.decay_s_per_m > 0 and c.mu_s != c.mu_d:
-        raise InputError("contact.decay_s_per_m", "a velocity-dependent friction coefficient "
-                                                  "is not supported in the frequency domain")
 
 
 @dataclass(frozen=True)
@@ -200,7 +191,7 @@ def prepare_hbm(
         raise InputError("--cutoff-hz", f"must be positive, got {cutoff_hz}")
     sweep = None if run_dir is None else read_sweep(run_dir, (f0, f1))
     model = build_model(cfg) if model is None else model
-    _check_config(cfg, model)
+    check_config(cfg, model, "hbm")
     try:
         fe = fe_system(cfg, model, cutoff_hz=cutoff_hz, references=False)
     except np.linalg.LinAlgError as exc:

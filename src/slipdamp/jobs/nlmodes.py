@@ -107,10 +107,12 @@ class NLModesSetup:
         )
 
 
-def _check_config(cfg: Config, model: Model) -> None:
+def check_config(cfg: Config, model: Model, command: str = "nlmodes") -> None:
+    """InputError unless ``model`` has contact pairs and ``cfg`` a constant mu (the
+    frequency-domain solvers' conditions; ``command`` names the job in the message)."""
     if not model.pairs.n_pairs:
         raise InputError("debond", "the model has no contact pairs (a pristine beam): "
-                                   "nlmodes needs a [[debond]]")
+                                   f"{command} needs a [[debond]]")
     c = cfg.contact
     if c.decay_s_per_m > 0 and c.mu_s != c.mu_d:
         raise InputError("contact.decay_s_per_m", "a velocity-dependent friction coefficient "
@@ -169,7 +171,7 @@ def prepare_nlmodes(
     if not (math.isfinite(cutoff_hz) and cutoff_hz > 0):
         raise InputError("--cutoff-hz", f"must be positive, got {cutoff_hz}")
     model = build_model(cfg) if model is None else model
-    _check_config(cfg, model)
+    check_config(cfg, model)
     try:
         fe = fe_system(cfg, model, cutoff_hz=cutoff_hz) if fe is None else fe
     except np.linalg.LinAlgError as exc:
