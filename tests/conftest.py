@@ -2,7 +2,7 @@
 compiled thread per process, and the kernels compiled once before the workers start.
 
 The suite runs on two workers (pytest-xdist, ``-n 2`` in pyproject.toml), a file
-each at a time.  Every process runs numba single-threaded: two workers, each
+each at a time, the files with slow tests first.  Every process runs numba single-threaded: two workers, each
 with its own solver runs and study workers, would otherwise share two cores
 between their threads, and a parallel region that waits for a descheduled
 thread stalls the whole step (docs/performance.md, "Threads and a busy
@@ -50,3 +50,11 @@ def pytest_configure(config) -> None:
     workers = getattr(config.option, "numprocesses", None)
     if workers and not hasattr(config, "workerinput"):  # the controller of a parallel run
         _compile_kernels()
+
+
+def pytest_collection_modifyitems(session, config, items) -> None:
+    """Files with slow tests first: with ``--dist loadfile`` each worker takes the
+    next file as it becomes free, so the long files start early and the two
+    workers finish together instead of one waiting on a long last file."""
+    slow_files = {item.nodeid.split("::")[0] for item in items if item.get_closest_marker("slow")}
+    items.sort(key=lambda item: item.nodeid.split("::")[0] not in slow_files)
