@@ -4,10 +4,9 @@ compiled thread per process, and the kernels compiled once before the workers st
 The suite runs on two workers (pytest-xdist, ``-n 2`` in pyproject.toml), a file
 each at a time, the files with slow tests first.  Every process runs numba
 single-threaded: two workers, each with its own solver runs and study workers,
-would otherwise share two cores
-between their threads, and a parallel region that waits for a descheduled
-thread stalls the whole step (docs/performance.md, "Threads and a busy
-machine").
+would otherwise share two cores between their threads, and a parallel region
+that waits for a descheduled thread stalls the whole step (docs/performance.md,
+"Threads and a busy machine").
 
 numba's on-disk cache is not safe for two processes compiling different
 signatures of one function at the same moment (an index can end up naming
