@@ -98,6 +98,14 @@ class Backbones:
         return Table(f"Nonlinear modes at {CLAMPING_MPA} MPa clamping", header, rows)
 
 
+def _reusable(path: Path, cfg_hash: str, method: str) -> bool:
+    """Whether ``path`` holds a backbone of this configuration by this method."""
+    if not path.is_file():
+        return False
+    d = json.loads(path.read_text())
+    return d.get("config_hash") == cfg_hash and d.get("method") == method
+
+
 def case_overrides(case: str, quick: bool) -> list[str]:
     """The overrides of ``case`` in the backbone stage."""
     return [f"contact.clamping_pressure_mpa={CLAMPING_MPA}"] + (
@@ -120,9 +128,7 @@ def run_backbones(
         model, fe = None, None
         for mode in MODES:
             path = root / case / mode / "backbone.json"
-            if path.is_file() and json.loads(path.read_text()).get("config_hash") == config_hash(
-                cfg
-            ) and json.loads(path.read_text()).get("method") == method:
+            if _reusable(path, config_hash(cfg), method):
                 rows.append(BackboneRow.from_json(case, path))
                 continue
             if fe is None:

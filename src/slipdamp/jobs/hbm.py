@@ -44,7 +44,7 @@ from ..model import Model, build_model
 from ..nonlinear.fe import DEFAULT_CUTOFF_HZ, FESystem, fe_system, stuck_mode_labels
 from ..nonlinear.hbm import Branch, hbm_frf
 from ..record import analysis_file
-from .nlmodes import check_config
+from .nlmodes import check_config, positive_numbers
 
 #: harmonics 0..DEFAULT_HARMONICS of the forced response
 DEFAULT_HARMONICS = 3
@@ -53,23 +53,12 @@ SWEEP_FILE = "analysis.h5"
 SWEEP_DATASETS = ("frf/frequency", "frf/H")
 
 
-def _numbers(option: str, text: str) -> np.ndarray:
-    items = [s.strip() for s in text.split(",")]
-    try:
-        v = np.array([float(s) for s in items])
-    except ValueError:
-        raise InputError(option, f"{text!r} is not a comma-separated list of numbers") from None
-    if not np.all(np.isfinite(v)) or np.any(v <= 0):
-        raise InputError(option, f"{text!r}: must be positive and finite")
-    return v
-
-
 def parse_band(text: str) -> tuple[float, float]:
     """``"A,B"`` -> (A, B) Hz, two different positive numbers (InputError otherwise).
 
     B < A follows the branch downwards in frequency.
     """
-    v = _numbers("--frequency-hz", text)
+    v = positive_numbers("--frequency-hz", text)
     if v.size != 2:
         raise InputError("--frequency-hz", f"{text!r}: give two frequencies A,B (Hz)")
     if v[0] == v[1]:
@@ -79,7 +68,7 @@ def parse_band(text: str) -> tuple[float, float]:
 
 def parse_forces(text: str) -> np.ndarray:
     """``"F1,F2,..."`` -> positive force amplitudes (N) (InputError otherwise)."""
-    return _numbers("--amplitude-n", text)
+    return positive_numbers("--amplitude-n", text)
 
 
 @dataclass(frozen=True)

@@ -56,16 +56,20 @@ METHODS = ("epmc", "qsma")
 DEFAULT_HARMONICS = 3
 
 
+def positive_numbers(option: str, text: str) -> np.ndarray:
+    """``"A1,A2,..."`` -> positive finite numbers (InputError naming ``option`` otherwise)."""
+    try:
+        v = np.array([float(s.strip()) for s in text.split(",")])
+    except ValueError:
+        raise InputError(option, f"{text!r} is not a comma-separated list of numbers") from None
+    if not np.all(np.isfinite(v)) or np.any(v <= 0):
+        raise InputError(option, f"{text!r}: must be positive and finite")
+    return v
+
+
 def parse_amplitudes(text: str) -> np.ndarray:
     """``"A1,A2,..."`` -> positive, strictly ascending amplitudes (InputError otherwise)."""
-    items = [s.strip() for s in text.split(",")]
-    try:
-        a = np.array([float(s) for s in items])
-    except ValueError:
-        raise InputError("--amplitudes", f"{text!r} is not a comma-separated list of numbers") \
-            from None
-    if not np.all(np.isfinite(a)) or np.any(a <= 0):
-        raise InputError("--amplitudes", f"{text!r}: amplitudes must be positive and finite")
+    a = positive_numbers("--amplitudes", text)
     if np.any(np.diff(a) <= 0):
         raise InputError("--amplitudes", f"{text!r}: amplitudes must be strictly ascending")
     return a

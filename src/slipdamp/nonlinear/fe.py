@@ -79,7 +79,7 @@ from ..model import Model, build_model
 from ..modes.eigen import LABELLED_MODES, solve_modes
 from ..modes.labels import label_modes
 from ..solver.common import static_loads
-from ..solver.reduced.problem import _pair_frames, force_basis, open_modes
+from ..solver.reduced.problem import force_basis, open_modes, pair_frames
 from .elements import ContactPairs
 from .system import System
 
@@ -142,7 +142,7 @@ def _force_columns(model: Model, cp: ContactParameters, f0: np.ndarray) -> sp.cs
     """P in the pair frames: 3 columns per pair, the load, and f_0 if independent."""
     P = force_basis(model, f0)
     n3 = 3 * model.pairs.n_pairs
-    rot = _pair_frames(model, cp.interface(model))[: n3 + 2, : n3 + 2]
+    rot = pair_frames(model, cp.interface(model))[: n3 + 2, : n3 + 2]
     P = (P @ rot.T).tocsc()
     if not np.any(f0):
         return P[:, : n3 + 1]

@@ -147,7 +147,7 @@ def open_modes(model: Model, cutoff_hz: float) -> tuple[np.ndarray, np.ndarray]:
     return w2[keep], phi
 
 
-def _pair_frames(model: Model, iface) -> sp.csr_matrix:
+def pair_frames(model: Model, iface) -> sp.csr_matrix:
     """The rotation of the force and output rows into the pair frames (n, t1, t2)."""
     n3 = 3 * model.pairs.n_pairs
     if not n3:
@@ -180,7 +180,7 @@ def prepare(cfg: Config, model: Model) -> ReducedProblem:
     r_y = Y - (phi_y / w2) @ phi_p.T
     # pair rows and columns in the pair frames (n, t1, t2): the law's own coordinates
     n3 = 3 * model.pairs.n_pairs
-    rot = _pair_frames(model, iface)
+    rot = pair_frames(model, iface)
     rot_f = rot[: n3 + 2, : n3 + 2]
     u_static = np.ascontiguousarray((rot_f @ (X - (phi / w2) @ phi_p.T).T).T)
     phi_y = np.ascontiguousarray(rot @ phi_y)
