@@ -811,3 +811,18 @@ def test_hbm_follows_a_sharp_resonance_to_the_end():
     s = System(np.eye(1), np.eye(1), C=0.04 * np.eye(1)).add(UnilateralSpring([1.0], 4.0, 0.5))
     br = hbm_frf(s, np.array([0.05]), omega_range=(0.5, 2.0), harmonics=7, max_points=150)
     assert br.omega.min() > 0.0 and br.omega[-1] >= 2.0
+
+
+def test_sparse_hill_path_agrees_with_the_dense_one(monkeypatch):
+    """The large-system path of hbm._stable (the exponents nearest 0 from the
+    continuation's own factorisation) marks the same points unstable as the
+    dense Hill eigenproblem on the hardening gap oscillator's folded branch."""
+    from slipdamp.nonlinear import hbm as hbm_module
+
+    s = System(np.eye(1), np.eye(1), C=0.1 * np.eye(1)).add(UnilateralSpring([1.0], 4.0, 0.5))
+    dense = hbm_frf(s, np.array([0.1]), omega_range=(0.6, 2.0), harmonics=7)
+    monkeypatch.setattr(hbm_module, "HILL_DENSE_MAX", 0)
+    sparse = hbm_frf(s, np.array([0.1]), omega_range=(0.6, 2.0), harmonics=7)
+    assert (~dense.stable).sum() >= 3  # the branch does fold and has an unstable part
+    np.testing.assert_array_equal(sparse.omega, dense.omega)
+    np.testing.assert_array_equal(sparse.stable, dense.stable)
