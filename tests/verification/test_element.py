@@ -417,14 +417,36 @@ def _cantilever_tip(modes, n=10, a=2.0, b=1.0, h=1.0, E=1000.0, M=1.0):
 
 
 def test_cantilever_pure_bending_exact_with_one_element_through_thickness():
-    """nu = 0, end moment as a linear traction: tip u_z = -M L^2 / (2 E I) exactly."""
-    u, nodes, tip, delta = _cantilever_tip("package")
-    np.testing.assert_allclose(u[tip, 2], -delta, rtol=1e-10)
-    # the whole nodal field is the exact one: u_x = kappa x (z - h/2), u_z = -kappa x^2 / 2
-    kappa = 2 * delta / (nodes[:, 0].max() ** 2)
-    np.testing.assert_allclose(u[:, 0], kappa * nodes[:, 0] * (nodes[:, 2] - 0.5), atol=1e-12)
-    np.testing.assert_allclose(u[:, 2], -0.5 * kappa * nodes[:, 0] ** 2, atol=1e-12 * delta)
-    np.testing.assert_allclose(u[:, 1], 0.0, atol=1e-12 * delta)
+    """nu = 0, end moment as a linear traction: tip u_z = -M L^2 / (2 E I) exactly.
+
+    Exactness is a property of K, checked where round-off cannot hide or fake it: the
+    exact field u_ex (u_x = kappa x (z - h/2), u_y = 0, u_z = -kappa x^2 / 2) satisfies
+    the discrete equations, |K u_ex - f| <= n_row eps |K| |u_ex| (the round-off of
+    forming the product, n_row = 81 entries per row of a hexahedral mesh).  The solved
+    field then differs from u_ex only by the solve's own round-off: a backward-stable
+    LU solve of a system of condition number c has forward error up to about c eps of
+    |u| (c = 7.4e5 here, so 1.6e-10 of |u|; measured 2e-12 of the tip deflection).
+    """
+    n, a, b, h, E, M = 10, 2.0, 1.0, 1.0, 1000.0, 1.0
+    nodes, elements = _strip(n, a, b, h)
+    K = _bending_assembly(nodes, elements, E, 0.0, "package")
+    f = _end_moment_forces(nodes, b, h, M, n * a)
+    free = np.flatnonzero(~np.repeat(np.isclose(nodes[:, 0], 0.0), 3))
+    delta = M * (n * a) ** 2 / (2 * E * b * h**3 / 12)
+    kappa = 2 * delta / (n * a) ** 2
+    x, z = nodes[:, 0], nodes[:, 2]
+    exact = np.column_stack([kappa * x * (z - 0.5 * h), 0.0 * x, -0.5 * kappa * x**2]).ravel()
+    eps = np.finfo(float).eps
+    K_free = K[np.ix_(free, free)]
+    residual = (K @ exact - f)[free]
+    scale = np.abs(K_free).sum(axis=1).max() * np.abs(exact).max()
+    assert np.abs(residual).max() <= 81 * eps * scale, np.abs(residual).max() / scale
+
+    u, _, tip, delta_tip = _cantilever_tip("package", n=n, a=a, b=b, h=h, E=E, M=M)
+    assert delta_tip == pytest.approx(delta, rel=1e-15)
+    solve_tol = np.linalg.cond(K_free) * eps * np.abs(exact).max()
+    np.testing.assert_allclose(u[tip, 2], -delta, rtol=0, atol=solve_tol)
+    np.testing.assert_allclose(u.ravel(), exact, rtol=0, atol=solve_tol)
 
 
 def test_trilinear_element_locks_in_bending():
