@@ -1,10 +1,10 @@
 """The test session: helpers.py for the three tiers (unit/, verification/, system/), one
 compiled thread per process, and the kernels compiled once before the workers start.
 
-The suite runs on two workers (pytest-xdist, ``-n 2`` in pyproject.toml), a file
-each at a time, the files with slow tests first.  Every process runs numba
-single-threaded: two workers, each with its own solver runs and study workers,
-would otherwise share two cores between their threads, and a parallel region
+The suite runs one worker per core (pytest-xdist, ``-n auto`` in pyproject.toml),
+a file each at a time, the files with slow tests first.  Every process runs numba
+single-threaded: the workers, each with its own solver runs and study workers,
+would otherwise share the cores between their threads, and a parallel region
 that waits for a descheduled thread stalls the whole step (docs/performance.md,
 "Threads and a busy machine").
 
