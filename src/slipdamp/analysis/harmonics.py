@@ -120,3 +120,34 @@ def harmonic_dissipation(
         slip_n=slip_n,
         force_n=force_n,
     )
+
+
+#: a band's loop is closed when its phase coherence (:func:`loop_coherence`) reaches this
+LOOP_COHERENCE_MIN = 0.9
+
+
+def loop_coherence(slip_n: np.ndarray, force_n: np.ndarray) -> float:
+    """How well the band's (g_n, F_n) trace one closed loop: the phase coherence (-)::
+
+        kappa = |sum_t F_a(t) conj(g_a(t))|^2 / (sum_t |F_a(t)|^2 sum_t |g_a(t)|^2)
+
+    g_a, F_a the analytic signals (scipy.signal.hilbert) of the band-passed slip and
+    force.  kappa = 1 exactly when F_n(t) = Re(c g_a(t)) with one complex c over the
+    record: every cycle traces the same ellipse (scaled by the amplitude), a closed
+    loop of the same shape and orientation.  When the phase between F_n and g_n
+    drifts (the band holds several responses, such as a harmonic of a lower
+    resonance and the sweep's own passage, or noise), the cycles' ellipses turn
+    against each other and smear into a cloud; kappa falls towards 0
+    (Cauchy-Schwarz bounds it to [0, 1]).  Records without motion or force give 0.
+    """
+    import scipy.signal as sig
+
+    g = np.asarray(slip_n, dtype=float)
+    F = np.asarray(force_n, dtype=float)
+    if g.shape != F.shape or g.ndim != 1:
+        raise InputError("slip_n, force_n", f"need equal 1-D shapes, got {g.shape}, {F.shape}")
+    ga, Fa = sig.hilbert(g), sig.hilbert(F)
+    den = float(np.sum(np.abs(Fa) ** 2) * np.sum(np.abs(ga) ** 2))
+    if not den > 0:
+        return 0.0
+    return float(np.abs(np.sum(Fa * np.conj(ga))) ** 2 / den)

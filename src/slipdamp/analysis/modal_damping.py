@@ -262,7 +262,26 @@ def sweep_modal_damping(s: ModalSeries, fs: float, excitation_hz: np.ndarray,
     list of ModalDamping
         Per label, from the limit whose coordinate carries more energy; modes above
         MAX_FREQUENCY_FRACTION x fs, outside the sweep or not excited (ENERGY_FLOOR)
-        are left out.
+        are left out (:func:`sweep_modal_damping_left_out` says why).
+    """
+    return sweep_modal_damping_left_out(s, fs, excitation_hz, band_ratio)[0]
+
+
+def sweep_modal_damping_left_out(
+    s: ModalSeries, fs: float, excitation_hz: np.ndarray, band_ratio: float = BAND_RATIO
+) -> tuple[list[ModalDamping], dict[str, str]]:
+    """:func:`sweep_modal_damping` and, for each label it leaves out, the reason.
+
+    Returns
+    -------
+    (list of ModalDamping, dict)
+        The kept crossings, and label -> reason for every label of ``s`` none of
+        whose limits gave a kept crossing.  The reason is the one of the limit that
+        came furthest, in this order: above MAX_FREQUENCY_FRACTION x fs; outside the
+        sweep; no energy peak at least EDGE_PERIODS periods from the record's ends
+        (:func:`mode_crossing` returned None: the record is too short around the
+        crossing, or the mode's energy still rises at its end); its peak energy U
+        below ENERGY_FLOOR of the most energetic crossing's.
     """
     if not band_ratio > 1:
         raise InputError("band_ratio", f"must exceed 1, got {band_ratio}")
@@ -272,16 +291,38 @@ def sweep_modal_damping(s: ModalSeries, fs: float, excitation_hz: np.ndarray,
     if not np.all(np.isfinite(q)):
         raise InputError("modal/coordinate", "contains NaN or infinite values")
     best: dict[str, ModalDamping] = {}
+    # (stage reached, reason) per label: a later stage's reason replaces an earlier one's
+    why: dict[str, tuple[int, str]] = {}
+
+    def note(label: str, stage: int, reason: str) -> None:
+        if label not in why or stage > why[label][0]:
+            why[label] = (stage, reason)
+
     for j in range(q.shape[1]):
         f_j = float(s.frequencies_hz[j])
+        lab = s.labels[j]
         if not 0 < f_j <= MAX_FREQUENCY_FRACTION * fs:
+            note(lab, 0, f"{f_j:.4g} Hz is above {MAX_FREQUENCY_FRACTION:g} x the sample "
+                         f"rate {fs:.4g} Hz (the anti-alias band)")
             continue
         window = sweep_window(s.time, excitation_hz, f_j, band_ratio)
         if window is None:
+            note(lab, 1, f"{f_j:.4g} Hz is outside the sweep")
             continue
         m = mode_crossing(s, j, fs, window, band_ratio)
-        if m is not None and (m.label not in best or m.energy_j > best[m.label].energy_j):
+        if m is None:
+            note(lab, 2, f"no energy peak at least {EDGE_PERIODS} periods "
+                         f"({EDGE_PERIODS / f_j:.3g} s) from the record's ends")
+            continue
+        if m.label not in best or m.energy_j > best[m.label].energy_j:
             best[m.label] = m
     top = max((m.energy_j for m in best.values()), default=0.0)
     kept = [m for m in best.values() if m.energy_j > ENERGY_FLOOR * top]
-    return sorted(kept, key=lambda m: m.frequency_hz)
+    for m in best.values():
+        if m not in kept:
+            note(m.label, 3, f"barely excited: its energy at the crossing is "
+                             f"{m.energy_j / top:.2g} of the largest crossing's "
+                             f"(floor {ENERGY_FLOOR:g})")
+    kept_labels = {m.label for m in kept}
+    left_out = {lab: r for lab, (_, r) in why.items() if lab not in kept_labels}
+    return sorted(kept, key=lambda m: m.frequency_hz), left_out

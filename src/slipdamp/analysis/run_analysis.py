@@ -43,7 +43,7 @@ from .ema import identify_modes
 from .energy import eta_n, nse, se_rms_band
 from .frf import frf
 from .harmonics import HarmonicDissipation, harmonic_dissipation
-from .modal_damping import ModalDamping, ModalSeries, sweep_modal_damping
+from .modal_damping import ModalDamping, ModalSeries, sweep_modal_damping_left_out
 from .order_tracking import OrderWork, excitation_phase, order_work
 from .peaks import frf_peaks, label_peaks_between
 from .ring_down import RingDown, ring_down
@@ -159,6 +159,8 @@ class AnalysisSummary:
     nse: float | None = None
     #: per-mode damping of a sweep, one entry per crossed mode (ModalDamping fields)
     modal_damping: list[dict[str, Any]] = field(default_factory=list)
+    #: label -> why the per-mode damping left that mode out (modal_damping.py)
+    modal_damping_left_out: dict[str, str] = field(default_factory=dict)
     #: a free decay's identification (RingDown.to_json), None for a forced run
     ring_down: dict[str, Any] | None = None
     order_tracking: OrderTrackingInfo | None = None
@@ -195,6 +197,8 @@ class AnalysisSummary:
         if self.nse is not None:
             out["nse"] = self.nse
         out["modal_damping"] = self.modal_damping
+        if self.modal_damping_left_out:
+            out["modal_damping_left_out"] = self.modal_damping_left_out
         if self.ring_down is not None:
             out["ring_down"] = self.ring_down
         if self.order_tracking is not None:
@@ -237,6 +241,7 @@ class AnalysisSummary:
             harmonics=harmonics,
             nse=d.get("nse"),
             modal_damping=d.get("modal_damping", []),
+            modal_damping_left_out=d.get("modal_damping_left_out", {}),
             ring_down=d.get("ring_down"),
             order_tracking=OrderTrackingInfo(**d["order_tracking"])
             if "order_tracking" in d else None,
@@ -259,6 +264,8 @@ class AnalysisResult:
     modal_damping: list[ModalDamping] = field(default_factory=list)
     ring_down: RingDown | None = None
     orders: OrderWork | None = None
+    #: label -> why the per-mode damping left that mode out
+    modal_damping_left_out: dict[str, str] = field(default_factory=dict)
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The datasets of analysis.h5 (record/schema.py ANALYSIS)."""
@@ -405,12 +412,12 @@ def modal_series(rec: Record) -> ModalSeries:
     )
 
 
-def modal_damping_stage(rec: Record) -> list[ModalDamping]:
-    """Per-mode damping of a sweep at each crossing; empty for other loads or a record
-    without modal coordinates."""
+def modal_damping_stage(rec: Record) -> tuple[list[ModalDamping], dict[str, str]]:
+    """Per-mode damping of a sweep at each crossing, and label -> reason for each mode
+    left out; both empty for other loads or a record without modal coordinates."""
     if rec.cfg.excitation.kind != "log_sweep" or rec.modal.shape[1] == 0:
-        return []
-    return sweep_modal_damping(modal_series(rec), rec.sample_rate, rec.frequency)
+        return [], {}
+    return sweep_modal_damping_left_out(modal_series(rec), rec.sample_rate, rec.frequency)
 
 
 def ring_down_stage(rec: Record) -> RingDown | None:
@@ -499,7 +506,7 @@ def analyze_record(
             )
         nse_value = nse(rec.strain, pristine.strain, rec.sample_rate)
     targets = [k for k in PEAK_LABELS if k in modes.stuck]
-    damping = modal_damping_stage(rec)
+    damping, left_out = modal_damping_stage(rec)
     decay = ring_down_stage(rec)
     tracked = order_stage(rec, o)
     identified = []
@@ -526,9 +533,10 @@ def analyze_record(
         harmonics=harmonics,
         nse=nse_value,
         modal_damping=[asdict(m) for m in damping],
+        modal_damping_left_out=left_out,
         ring_down=decay.to_json() if decay is not None else None,
         order_tracking=tracked[0] if tracked else None,
         ema=identified,
     )
     return AnalysisResult(summary, freq, H, hd, hp, hr, damping, decay,
-                          tracked[1] if tracked else None)
+                          tracked[1] if tracked else None, left_out)

@@ -12,9 +12,11 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
+from ..analysis.harmonics import LOOP_COHERENCE_MIN, loop_coherence
 from ..analysis.run_analysis import PEAK_LABELS, AnalysisResult, crossing_times
 from ..record.results import Record
 from .damping import plot_modal_damping, plot_ring_down
+from .labels import place_top_labels
 from .orders import plot_order_work
 from .style import MODE_COLORS, SMALL, WIDTH_IN, save_figure, style
 
@@ -60,7 +62,18 @@ def plot_time_history(t, x, inset_times, inset_labels, path, title="") -> list[P
 def plot_frf(
     freq, H, peaks: dict[str, float], modes: dict[str, float], path, f_lim=None, label="H1"
 ) -> list[Path]:
-    """Point FRF magnitude (log) with the B1, B2, B3, T1 peaks marked (Figs 7, 15, 20, 25)."""
+    """Point FRF magnitude (log) with the B1, B2, B3, T1 peaks marked (Figs 7, 15, 20, 25);
+    writes :func:`frf_figure` to ``path``."""
+    return save_figure(frf_figure(freq, H, peaks, modes, f_lim, label), path)
+
+
+def frf_figure(
+    freq, H, peaks: dict[str, float], modes: dict[str, float], f_lim=None, label="H1"
+) -> Figure:
+    """The point FRF |X/F| (m/N, log) over frequency (Hz, log); each peak of ``peaks``
+    (label -> Hz) marked and labelled along the top (staggered, never overlapping:
+    :func:`slipdamp.figures.labels.place_top_labels`), each eigen-frequency of
+    ``modes`` (label -> Hz) a dotted line."""
     with style():
         fig = Figure(figsize=(WIDTH_IN, 4.2), layout="constrained")
         ax = fig.add_subplot()
@@ -69,17 +82,8 @@ def plot_frf(
             sel &= (freq >= f_lim[0]) & (freq <= f_lim[1])
         ax.semilogy(freq[sel], np.abs(H[sel]), lw=0.8, color="k", label=f"{label}, load point")
         for lab, fp in peaks.items():
-            c = MODE_COLORS.get(lab, "C0")
             h = np.abs(np.interp(fp, freq, np.abs(H)))
-            ax.plot([fp], [h], "v", color=c, ms=7)
-            ax.annotate(
-                f"{lab} {fp:.1f} Hz",
-                (fp, h),
-                textcoords="offset points",
-                xytext=(4, 6),
-                fontsize=SMALL,
-                color=c,
-            )
+            ax.plot([fp], [h], "v", color=MODE_COLORS.get(lab, "C0"), ms=7)
         for lab, fm in modes.items():
             ax.axvline(fm, color=MODE_COLORS.get(lab, "C0"), lw=0.6, ls=":")
         ax.set_xscale("log")
@@ -87,7 +91,10 @@ def plot_frf(
         ax.set_ylabel("|X/F| (m/N)")
         ax.set_title("Point FRF (markers: peaks; dotted: eigen-frequencies, stuck interface)")
         ax.grid(True, which="both", lw=0.3, alpha=0.5)
-        return save_figure(fig, path)
+        place_top_labels(ax, list(peaks.values()),
+                         [f"{lab} {fp:.1f} Hz" for lab, fp in peaks.items()],
+                         [MODE_COLORS.get(lab, "C0") for lab in peaks])
+        return fig
 
 
 def plot_slip_spectrum(freq, amp, f1, n_max, path, title="") -> list[Path]:
@@ -114,7 +121,7 @@ def plot_slip_spectrum(freq, amp, f1, n_max, path, title="") -> list[Path]:
         return save_figure(fig, path)
 
 
-def _energy_text(e_j: float) -> str:
+def energy_text(e_j: float) -> str:
     """An energy in J as 3 significant digits in mJ, uJ or nJ, whichever keeps it >= 1."""
     for unit, scale in (("mJ", 1e3), ("µJ", 1e6)):
         if abs(e_j) * scale >= 1:
@@ -122,29 +129,80 @@ def _energy_text(e_j: float) -> str:
     return f"{e_j * 1e9:.3g} nJ"
 
 
+def loop_note(slip_n, force_n) -> str | None:
+    """The note of a loop panel whose band holds no closed loop (its phase coherence below
+    LOOP_COHERENCE_MIN, analysis/harmonics.py loop_coherence), else None."""
+    k = loop_coherence(np.asarray(slip_n, float), np.asarray(force_n, float))
+    if k >= LOOP_COHERENCE_MIN:
+        return None
+    return f"no closed loop:\ncoherence κ = {k:.2f}\n(< {LOOP_COHERENCE_MIN:g}, cycles disagree)"
+
+
 def plot_hysteresis(
-    loops_pair, loops_region, bands, areas_pair, areas_region, path, pair_label="pair"
+    loops_pair, loops_region, bands, areas_pair, areas_region, path, pair_label="pair",
+    pair_where: str = "", region_where: str = "",
 ) -> list[Path]:
-    """F_n versus g_n for n = 1..6, one pair and the whole region (Fig. 11)."""
+    """F_n versus g_n for n = 1..6, one pair and the whole region (Fig. 11); writes
+    :func:`hysteresis_figure` to ``path``."""
+    fig = hysteresis_figure(loops_pair, loops_region, bands, areas_pair, areas_region,
+                            pair_label, pair_where, region_where)
+    return save_figure(fig, path)
+
+
+def hysteresis_figure(
+    loops_pair, loops_region, bands, areas_pair, areas_region, pair_label="pair",
+    pair_where: str = "", region_where: str = "",
+) -> Figure:
+    """F_n versus g_n for n = 1..n_max: the loop pair (top row) and the region (bottom).
+
+    Parameters
+    ----------
+    loops_pair, loops_region : (g, F)
+        Band-passed slip g_n (m) and friction force F_n (N), each (n_max, N).
+    bands : (n_max, 2)
+        Band edges (Hz).
+    areas_pair, areas_region : (n_max,)
+        Loop areas S_n (J).
+    pair_label : str
+        The pair's short name ("pair 16"), in every panel title.
+    pair_where, region_where : str
+        What the rows are (the pair's position, the region's pairs), in the row labels.
+
+    Returns
+    -------
+    Figure
+        Each panel titled by its row (pair or region) and harmonic n with its area
+        S_n; a panel whose band holds no closed loop (:func:`loop_note`) says so and
+        draws the cloud faint.
+    """
     n_max = len(bands)
+    rows = [(loops_pair, areas_pair, pair_label, pair_where),
+            (loops_region, areas_region, "region", region_where)]
     with style():
         fig = Figure(figsize=(WIDTH_IN, 2.2 * 2 + 1.0), layout="constrained")
         axes = fig.subplots(2, n_max, squeeze=False)
-        for row, (loops, areas, name) in enumerate(
-            [(loops_pair, areas_pair, pair_label), (loops_region, areas_region, "region")]
-        ):
+        for row, (loops, areas, name, where) in enumerate(rows):
             g, F = loops
             for n in range(n_max):
                 ax = axes[row, n]
-                ax.plot(1e9 * g[n], 1e3 * F[n], lw=0.4, color=f"C{n}")
-                ax.set_title(f"{name}, n = {n + 1}\nS = {_energy_text(areas[n])}", fontsize=SMALL)
+                note = loop_note(g[n], F[n])
+                ax.plot(1e9 * g[n], 1e3 * F[n], lw=0.4, color=f"C{n}",
+                        alpha=0.35 if note else 1.0)
+                if note:
+                    ax.text(0.5, 0.5, note, transform=ax.transAxes, ha="center", va="center",
+                            fontsize=SMALL - 1, gid="loop-note",
+                            bbox=dict(fc="white", ec="0.5", lw=0.5, alpha=0.9, pad=2))
+                ax.set_title(f"{name}, n = {n + 1}\nS = {energy_text(areas[n])}",
+                             fontsize=SMALL)
                 ax.tick_params(labelsize=SMALL - 1)
                 if row == 1:
                     ax.set_xlabel("gₙ (nm)")
                 if n == 0:
-                    ax.set_ylabel("Fₙ (mN)")
-        fig.suptitle("Per-harmonic friction hysteresis loops (bands n f₁ ± 0.1 f₁)")
-        return save_figure(fig, path)
+                    ax.set_ylabel(f"{where}\nFₙ (mN)" if where else "Fₙ (mN)",
+                                  fontsize=SMALL)
+        fig.suptitle("Per-harmonic friction hysteresis loops, slip and force along x "
+                     "(bands n f₁ ± 0.1 f₁)")
+        return fig
 
 
 def plot_fde(t, fde, onset, path, stick_loss=None) -> list[Path]:
@@ -227,6 +285,14 @@ def plot_dissipation_map(position, dissipation, path) -> list[Path]:
         return save_figure(fig, path)
 
 
+def _pair_where(position_mm, chosen: bool) -> str:
+    """The loop pair's row label: its position (mm) and, when the analysis chose it,
+    why (``chosen``: the most dissipative pair; else the one asked for)."""
+    x, y = position_mm[0], position_mm[1]
+    return f"pair at x {x:.0f}, y {y:.0f} mm\n" + ("(most dissipative)" if chosen
+                                                    else "(--pair)")
+
+
 def _crossing_insets(rec: Record, freqs: dict[str, float]) -> tuple[list[float], list[str]]:
     """Times and labels of the four insets of the time history: the mode crossings.
 
@@ -279,6 +345,7 @@ def analysis_figures(rec: Record, result: AnalysisResult, fig_dir: Path) -> list
         written += plot_modal_damping(
             [x.label for x in m], [x.frequency_hz for x in m], [x.damping_ratio for x in m],
             [x.amplitude_mm for x in m], a.eta_n, fig_dir / "modal_damping",
+            left_out=result.modal_damping_left_out, shown=PEAK_LABELS,
         )
     if result.ring_down is not None:
         r = result.ring_down
@@ -313,6 +380,8 @@ def analysis_figures(rec: Record, result: AnalysisResult, fig_dir: Path) -> list
             hr.areas,
             fig_dir / "hysteresis",
             pair_label=f"pair {p}",
+            pair_where=_pair_where(a.harmonics.pair.position_mm, a.options.pair is None),
+            region_where=f"region: {rec.n_pairs} pairs\n(mean slip, total force)",
         )
         written += plot_dissipation_map(
             rec.position, rec.dissipation[-1], fig_dir / "dissipation_map"

@@ -10,13 +10,16 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from matplotlib import colormaps
 from matplotlib.figure import Figure
 
 from ..analysis.harmonics import harmonic_dissipation
 from ..analysis.run_analysis import PEAK_LABELS
 from ..record import analysis_file, results
 from ..studies.compare import CaseResult, Comparison, MetricRow
-from .analysis import plot_eta
+from .analysis import energy_text, loop_note, plot_eta
+from .damping import NEGATIVE_NOTE, add_note, mark_negative, note_height_in, shade_negative
+from .labels import place_top_labels
 from .style import MODE_COLORS, SMALL, WIDTH_IN, save_figure, style
 
 
@@ -40,39 +43,151 @@ def plot_overlay_time(results: dict, path, title: str) -> list[Path]:
         return save_figure(fig, path)
 
 
-def plot_overlay_frf(results: dict, path, title: str, f_lim=None) -> list[Path]:
-    """|H1| of every case, peaks marked with their labels (Figs 15, 20, 25)."""
+#: half width of a per-mode zoom of a study's FRF beyond the cases' peaks, as a fraction
+#: of the frequency: the peaks of every case and a few half-power widths either side
+ZOOM_MARGIN = 0.03
+#: a case's peak further than this fraction from the zoom's centre is not the same mode
+#: (a misidentified peak) and does not widen the zoom
+ZOOM_MAX_SHIFT = 0.15
+
+
+def plot_overlay_frf(results: dict, path, title: str, f_lim=None,
+                     reference: str | None = None, parameter: str | None = None) -> list[Path]:
+    """The study's point FRFs as per-mode zooms and differences to the reference
+    (Figs 15, 20, 25): reads every case's analysis.h5 and writes :func:`frf_zoom_figure`."""
+    curves, peaks = {}, {}
+    for lab, r in results.items():
+        a = analysis_file.read(r.dir / "analysis.h5", ["frf/frequency", "frf/H"])
+        fr, H = a["frf/frequency"], a["frf/H"]
+        sel = np.isfinite(H) & (fr > 0)
+        if f_lim is not None:
+            sel &= (fr >= f_lim[0]) & (fr <= f_lim[1])
+        curves[lab] = (fr[sel], H[sel])
+        peaks[lab] = dict(r.analysis.frf_peaks_hz)
+    ref = reference if reference in results else next(iter(results))
+    modes = results[ref].analysis.modes_stuck_hz
+    centres = {m: peaks[ref].get(m, modes[m]) for m in PEAK_LABELS if m in modes}
+    fig = frf_zoom_figure(curves, peaks, centres, ref, title, parameter)
+    return save_figure(fig, path)
+
+
+def zoom_windows(centres_hz: dict[str, float], peaks: dict[str, dict[str, float]],
+                 margin: float = ZOOM_MARGIN) -> dict[str, tuple[float, float]]:
+    """The frequency window (Hz) of each mode's zoom: from the lowest to the highest peak
+    of that mode over the cases (those within ZOOM_MAX_SHIFT of the centre), widened by
+    ``margin`` (fraction) either side: [f_lo / (1 + margin), f_hi (1 + margin)]."""
+    out = {}
+    for m, fc in centres_hz.items():
+        f = [fc] + [p[m] for p in peaks.values()
+                    if p.get(m) is not None and abs(p[m] / fc - 1) <= ZOOM_MAX_SHIFT]
+        out[m] = (min(f) / (1 + margin), max(f) * (1 + margin))
+    return out
+
+
+def _case_colors(labels: list[str], reference: str) -> dict[str, object]:
+    """The reference black, the other cases along viridis in their order (a parameter's
+    grid order, low to high)."""
+    others = [lab for lab in labels if lab != reference]
+    cmap = colormaps["viridis"]
+    out: dict[str, object] = {reference: "k"}
+    for k, lab in enumerate(others):
+        out[lab] = cmap(0.9 * k / max(1, len(others) - 1))
+    return out
+
+
+def frf_zoom_figure(
+    curves: dict[str, tuple[np.ndarray, np.ndarray]],
+    peaks: dict[str, dict[str, float]],
+    centres_hz: dict[str, float],
+    reference: str,
+    title: str,
+    parameter: str | None = None,
+) -> Figure:
+    """A study's FRFs drawn so the cases' differences show.
+
+    Parameters
+    ----------
+    curves : dict
+        Case label -> (frequency (Hz), complex FRF X/F (m/N)) over the FRF band.
+    peaks : dict
+        Case label -> {mode label -> FRF peak (Hz)}.
+    centres_hz : dict
+        Mode label -> the centre of its zoom (Hz): the reference's peak.
+    reference : str
+        The case the differences are taken against (drawn black).
+    title : str
+        The study's title.
+    parameter : str, optional
+        The study's parameter (the legend's title).
+
+    Returns
+    -------
+    Figure
+        Top: the reference's |X/F| over the band with the zoom windows shaded and
+        labelled (staggered, never overlapping).  Middle: one panel per mode, |X/F|
+        (um/N, linear) of every case around its peak (linear frequency), peaks marked.  Bottom, same
+        windows: the level difference to the reference,
+        Delta L = 20 log10(|H_case(f)| / |H_ref(f)|) (dB).
+    """
+    wins = zoom_windows(centres_hz, peaks)
+    modes = list(wins)
+    colors = _case_colors(list(curves), reference)
+    f_ref, H_ref = curves[reference]
     with style():
-        fig = Figure(figsize=(WIDTH_IN, 4.4), layout="constrained")
-        ax = fig.add_subplot()
-        for k, (lab, r) in enumerate(results.items()):
-            a = analysis_file.read(r.dir / "analysis.h5", ["frf/frequency", "frf/H"])
-            fr, H = a["frf/frequency"], a["frf/H"]
-            sel = np.isfinite(H) & (fr > 0)
-            if f_lim is not None:
-                sel &= (fr >= f_lim[0]) & (fr <= f_lim[1])
-            ax.semilogy(fr[sel], np.abs(H[sel]), lw=0.8, color=f"C{k}", label=lab)
-            for _m, fp in r.analysis.frf_peaks_hz.items():
-                hp = np.interp(fp, fr, np.abs(np.nan_to_num(H)))
-                ax.plot([fp], [hp], "v", color=f"C{k}", ms=5)
-        ref = next(iter(results.values())).analysis.modes_stuck_hz
-        for m, fm in ref.items():
-            ax.axvline(fm, color=MODE_COLORS.get(m, "0.5"), lw=0.5, ls=":")
-            ax.annotate(
-                m,
-                (fm, 1.0),
-                xycoords=("data", "axes fraction"),
-                xytext=(2, -10),
-                textcoords="offset points",
-                fontsize=SMALL,
-            )
-        ax.set_xscale("log")
-        ax.set_xlabel("frequency (Hz)")
-        ax.set_ylabel("|X/F| (m/N)")
-        ax.set_title(f"{title}: point FRF (▼ peaks; dotted: bonded eigen-frequencies)")
-        ax.legend(fontsize=SMALL)
-        ax.grid(True, which="both", lw=0.3, alpha=0.5)
-        return save_figure(fig, path)
+        fig = Figure(figsize=(WIDTH_IN, 7.4), layout="constrained")
+        ncol = max(1, len(modes))
+        gs = fig.add_gridspec(3, ncol, height_ratios=[1.0, 1.35, 1.0])
+        top = fig.add_subplot(gs[0, :])
+        top.loglog(f_ref, np.abs(H_ref), color="k", lw=0.8)
+        for m, (lo, hi) in wins.items():
+            top.axvspan(lo, hi, color=MODE_COLORS.get(m, "0.5"), alpha=0.25, lw=0)
+        top.set_xlabel("frequency (Hz)")
+        top.set_ylabel("|X/F| (m/N)")
+        top.set_title(f"{reference}: point FRF over the band (shaded: the zooms below)",
+                      fontsize=SMALL + 0.5, loc="left")
+        top.grid(True, which="both", lw=0.3, alpha=0.5)
+        zoom_axes = []
+        for j, m in enumerate(modes):
+            lo, hi = wins[m]
+            ax = fig.add_subplot(gs[1, j])
+            dax = fig.add_subplot(gs[2, j], sharex=ax)
+            zoom_axes.append(ax)
+            for lab, (fr, H) in curves.items():
+                sel = (fr >= lo) & (fr <= hi)
+                lw = 1.4 if lab == reference else 0.9
+                ax.plot(fr[sel], 1e6 * np.abs(H[sel]), color=colors[lab], lw=lw, label=lab)
+                fp = peaks.get(lab, {}).get(m)
+                if fp is not None and lo <= fp <= hi:
+                    ax.plot([fp], [1e6 * np.interp(fp, fr, np.abs(H))], "v", color=colors[lab],
+                            ms=4)
+                if lab != reference:
+                    ref_on = np.interp(fr[sel], f_ref, np.abs(H_ref))
+                    with np.errstate(divide="ignore", invalid="ignore"):
+                        d = 20 * np.log10(np.abs(H[sel]) / ref_on)
+                    dax.plot(fr[sel], d, color=colors[lab], lw=0.9)
+            dax.axhline(0.0, color="k", lw=1.0)
+            ax.set_xlim(lo, hi)
+            ax.set_title(f"{m} near {centres_hz[m]:.1f} Hz", fontsize=SMALL + 0.5,
+                         color=MODE_COLORS.get(m, "k"))
+            ax.tick_params(labelsize=SMALL - 0.5)
+            dax.tick_params(labelsize=SMALL - 0.5)
+            dax.set_xlabel("frequency (Hz)", fontsize=SMALL)
+            ax.grid(True, lw=0.3, alpha=0.5)
+            dax.grid(True, lw=0.3, alpha=0.5)
+            ax.tick_params(labelbottom=False)
+            ax.set_ylim(bottom=0.0)
+            if j == 0:
+                ax.set_ylabel("|X/F| (µm/N)")
+                dax.set_ylabel(f"ΔL to {reference} (dB)", fontsize=SMALL)
+        handles, labs = (zoom_axes[0].get_legend_handles_labels() if zoom_axes
+                         else top.get_legend_handles_labels())
+        fig.legend(handles, labs, loc="outside lower center", ncol=min(len(labs), 5),
+                   fontsize=SMALL, title=parameter, title_fontsize=SMALL)
+        fig.suptitle(f"{title}: point FRF per mode (▼ peaks) and level difference to "
+                     f"{reference}")
+        place_top_labels(top, [float(np.sqrt(lo * hi)) for lo, hi in wins.values()], modes,
+                         [MODE_COLORS.get(m, "k") for m in modes])
+        return fig
 
 
 def plot_overlay_fde(results: dict, path, title: str) -> list[Path]:
@@ -121,64 +236,162 @@ def plot_afdp_vs(x, afdp, xlabel: str, path, title: str) -> list[Path]:
 
 def plot_study_damping(comparison: Comparison, path) -> list[Path]:
     """The per-mode damping ratio at each crossing (analysis.json modal_damping) of every
-    case: against the study's parameter when it has one (log axes over a decade or more),
-    else per case."""
-    rows = [m for m in comparison.damaged() if m.modal_damping]
-    labels = [k for k in PEAK_LABELS if any(k in m.modal_damping for m in rows)]
+    damaged case; writes :func:`study_damping_figure` to ``path``."""
+    rows = comparison.damaged()
     numeric = bool(comparison.parameter) and len(rows) > 1
+    x = [float(m.case.split("=", 1)[1]) for m in rows] if numeric else None
+    fig = study_damping_figure(
+        [m.case for m in rows], [m.modal_damping or {} for m in rows],
+        [m.modal_damping_left_out or {} for m in rows], comparison.title,
+        x=x, parameter=comparison.parameter,
+    )
+    return save_figure(fig, path)
+
+
+def study_damping_figure(
+    cases: list[str],
+    damping: list[dict[str, float]],
+    left_out: list[dict[str, str]],
+    title: str,
+    x: list[float] | None = None,
+    parameter: str | None = None,
+    shown=PEAK_LABELS,
+) -> Figure:
+    """Per-mode damping ratio at the sweep crossing of each case of a study.
+
+    Parameters
+    ----------
+    cases : list of str
+        The cases' labels.
+    damping : list of dict
+        Per case, mode label -> damping ratio zeta = D / (4 pi U) (fraction).
+    left_out : list of dict
+        Per case, mode label -> why the analysis left that mode out.
+    title : str
+        The study's title.
+    x : list of float, optional
+        The study's parameter value of each case (the x axis; logarithmic over a
+        decade or more); None: one tick per case.
+    parameter : str, optional
+        The parameter's name (x label).
+    shown : sequence of str
+        The modes drawn (those no case has are named in the note, with the reason).
+
+    Returns
+    -------
+    Figure
+        One line per mode, zeta in %; negative ratios drawn as open markers over a
+        shaded band and explained in a note (damping.NEGATIVE_NOTE); every mode of
+        ``shown`` missing in some case named with its reason.
+    """
+    labels = [k for k in shown if any(k in d for d in damping)]
+    n = len(cases)
+    xs = list(x) if x is not None else list(range(n))
+    notes: list[str] = []
+    z_all = [100 * v for d in damping for k, v in d.items() if k in labels]
+    if any(v < 0 for v in z_all):
+        notes.append(NEGATIVE_NOTE)
+    for k in shown:
+        missing = [c for c, d in zip(cases, damping, strict=True) if k not in d]
+        if not missing:
+            continue
+        reasons = list(dict.fromkeys(lo.get(k, "reason not recorded")
+                                     for c, d, lo in zip(cases, damping, left_out, strict=True)
+                                     if k not in d))
+        where = "every case" if len(missing) == n else ", ".join(missing)
+        notes.append(f"{k} left out ({where}): {'; '.join(reasons)}")
     with style():
-        fig = Figure(figsize=(WIDTH_IN * 0.75, 3.6), layout="constrained")
-        ax = fig.add_subplot()
-        x = ([float(m.case.split("=", 1)[1]) for m in rows] if numeric
-             else list(range(len(rows))))
+        h_note = note_height_in(notes, 100) if notes else 0.0
+        fig = Figure(figsize=(WIDTH_IN * 0.85, 3.6 + h_note), layout="constrained")
+        gs = fig.add_gridspec(2 if notes else 1, 1,
+                              height_ratios=[3.6, h_note] if notes else [1])
+        ax = fig.add_subplot(gs[0, 0])
         for k in labels:
-            z = [100 * m.modal_damping.get(k, np.nan) for m in rows]
-            ax.plot(x, z, "o-", color=MODE_COLORS.get(k, "C0"), label=k)
-        if numeric:
-            ax.set_xlabel(comparison.parameter)
-            if max(x) >= 10 * min(x) > 0:
+            c = MODE_COLORS.get(k, "C0")
+            z = [100 * d.get(k, np.nan) for d in damping]
+            ax.plot(xs, z, "o-", color=c, label=k)
+            mark_negative(ax, xs, z, c)
+        for k in shown:
+            if k not in labels:
+                ax.plot([], [], "o", mfc="none", mec="0.6", ls="none",
+                        label=f"{k}: left out (see note)")
+        ax.axhline(0.0, color="k", lw=0.6, ls=":")
+        if x is not None:
+            ax.set_xlabel(f"{parameter} (-)" if parameter else "parameter")
+            if min(xs) > 0 and max(xs) >= 10 * min(xs):
                 ax.set_xscale("log")
         else:
-            ax.set_xticks(x, [m.case for m in rows], rotation=20, ha="right")
-        z_all = [v for m in rows for v in m.modal_damping.values() if v > 0]
-        if z_all and max(z_all) >= 100 * min(z_all):
+            ax.set_xticks(xs, cases, rotation=20, ha="right")
+            ax.set_xlabel("case")
+        pos = [v for v in z_all if v > 0]
+        if pos and len(pos) == len(z_all) and max(pos) >= 100 * min(pos):
             ax.set_yscale("log")
-        ax.set_ylabel("damping ratio at the crossing (%)")
-        ax.set_title(f"{comparison.title}: per-mode damping")
+        else:
+            shade_negative(ax)
+        ax.set_ylabel("damping ratio ζ at the crossing (%)")
+        ax.set_title(f"{title}: per-mode damping")
         ax.grid(True, lw=0.3, alpha=0.5)
         ax.legend(fontsize=7)
-        return save_figure(fig, path)
+        if notes:
+            add_note(fig, gs[1, 0], notes, 100)
+        return fig
 
 
 def plot_loops_by_case(results: dict, labels: list[str], path, title: str) -> list[Path]:
-    """Region hysteresis loops F_n vs g_n, n = 1..6, one row per chosen case (Fig. 11)."""
+    """Region hysteresis loops F_n vs g_n, n = 1..6, one row per chosen case (Fig. 11):
+    reads each case's record and writes :func:`loops_by_case_figure`."""
     rows = [lab for lab in labels if lab in results]
     n_max = next(iter(results.values())).analysis.options.n_harmonics
+    loops = {}
+    for lab in rows:
+        r = results[lab]
+        d = _read(r, ["contact/slip", "contact/friction_force", "pairs/area"])
+        w = d["pairs/area"] / d["pairs/area"].sum()
+        hd = harmonic_dissipation(
+            d["contact/slip"][:, :, 0] @ w,
+            d["contact/friction_force"][:, :, 0].sum(axis=1),
+            r.summary["sample_rate_hz"],
+            r.analysis.f1_hz,
+            n_max,
+        )
+        loops[lab] = (hd.slip_n, hd.force_n, hd.areas)
+    return save_figure(loops_by_case_figure(loops, title), path)
+
+
+def loops_by_case_figure(loops: dict[str, tuple], title: str) -> Figure:
+    """The region's loops per harmonic, one row per case.
+
+    ``loops``: case label -> (g_n (m), F_n (N), S_n (J)), g_n and F_n (n_max, N) the
+    band-passed area-weighted mean slip and total friction force along x, S_n the
+    loop areas.  Each panel is titled by case, "region" and n with its area; a panel
+    whose band holds no closed loop (figures/analysis.py loop_note) says so.
+    """
+    rows = list(loops)
+    n_max = len(next(iter(loops.values()))[0]) if loops else 0
     with style():
-        fig = Figure(figsize=(WIDTH_IN, 0.8 + 1.7 * len(rows)), layout="constrained")
+        fig = Figure(figsize=(WIDTH_IN, 0.8 + 1.8 * len(rows)), layout="constrained")
         axes = fig.subplots(len(rows), n_max, squeeze=False)
         for i, lab in enumerate(rows):
-            r = results[lab]
-            d = _read(r, ["contact/slip", "contact/friction_force", "pairs/area"])
-            w = d["pairs/area"] / d["pairs/area"].sum()
-            hd = harmonic_dissipation(
-                d["contact/slip"][:, :, 0] @ w,
-                d["contact/friction_force"][:, :, 0].sum(axis=1),
-                r.summary["sample_rate_hz"],
-                r.analysis.f1_hz,
-                n_max,
-            )
+            g, F, S = loops[lab]
             for n in range(n_max):
                 ax = axes[i, n]
-                ax.plot(1e9 * hd.slip_n[n], 1e3 * hd.force_n[n], lw=0.3, color=f"C{n}")
-                ax.set_title(f"{lab}, n={n + 1}", fontsize=SMALL - 0.5)
+                note = loop_note(g[n], F[n])
+                ax.plot(1e9 * g[n], 1e3 * F[n], lw=0.3, color=f"C{n}",
+                        alpha=0.35 if note else 1.0)
+                if note:
+                    ax.text(0.5, 0.5, note, transform=ax.transAxes, ha="center",
+                            va="center", fontsize=SMALL - 2, gid="loop-note",
+                            bbox=dict(fc="white", ec="0.5", lw=0.5, alpha=0.9, pad=1.5))
+                ax.set_title(f"{lab}, region, n = {n + 1}\nS = {energy_text(S[n])}",
+                             fontsize=SMALL - 1)
                 ax.tick_params(labelsize=SMALL - 1.5)
                 if i == len(rows) - 1:
                     ax.set_xlabel("gₙ (nm)", fontsize=SMALL)
                 if n == 0:
                     ax.set_ylabel("Fₙ (mN)", fontsize=SMALL)
-        fig.suptitle(f"{title}: region hysteresis loops per harmonic")
-        return save_figure(fig, path)
+        fig.suptitle(f"{title}: region loops per harmonic (area-weighted mean slip and "
+                     "total force along x)")
+        return fig
 
 
 def study_figures(
@@ -190,7 +403,8 @@ def study_figures(
     out: list[Path] = []
     out += plot_overlay_time(cases, fig_dir / f"{name}_displacement", t)
     band = next(iter(cases.values())).analysis.frf.band_hz
-    out += plot_overlay_frf(cases, fig_dir / f"{name}_frf", t, f_lim=band)
+    out += plot_overlay_frf(cases, fig_dir / f"{name}_frf", t, f_lim=band,
+                            reference=comparison.reference, parameter=comparison.parameter)
     out += plot_overlay_fde(cases, fig_dir / f"{name}_fde", t)
     out += plot_study_eta(comparison, fig_dir / f"{name}_eta_nse")
     if any(m.modal_damping for m in comparison.damaged()):

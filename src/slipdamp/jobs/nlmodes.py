@@ -292,5 +292,6 @@ def write_nlmodes(result: NLModesResult, out_dir: Path, figure: bool = True) -> 
         title = (f"{s.name}: " if s.name else "") + f"nonlinear mode {s.label} ({s.method.upper()})"
         limits = {"stuck": d["stuck_frequency_hz"], "open": s.open_hz, "bonded": s.bonded_hz}
         written += plot_backbone(d["amplitude"], d["frequency_hz"], d["damping_ratio"],
-                                 d["converged"], limits, out_dir / "backbone.png", title=title)
+                                 d["converged"], limits, out_dir / "backbone.png", title=title,
+                                 tip_amplitude_mm=d["tip_amplitude_mm"])
     return written

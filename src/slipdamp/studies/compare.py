@@ -85,6 +85,9 @@ class MetricRow:
     #: per mode, the material damping's share of its dissipation at the crossing (label ->
     #: D_mat / D; the rest is friction's); None for a record without it
     modal_material_share: dict[str, float] | None = None
+    #: label -> why the per-mode damping left that mode out (analysis.json
+    #: modal_damping_left_out); None when none was
+    modal_damping_left_out: dict[str, str] | None = None
 
 
 @dataclass(frozen=True)
@@ -243,6 +246,7 @@ def metrics(results: dict[str, CaseResult], reference: str | None = "pristine") 
                 or None,
                 modal_material_share={m["label"]: m["material_share"] for m in a.modal_damping
                                       if m.get("material_share") is not None} or None,
+                modal_damping_left_out=dict(a.modal_damping_left_out) or None,
             )
         )
     return rows
