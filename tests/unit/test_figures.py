@@ -225,6 +225,7 @@ def test_frf_labels_never_overlap():
     assert min(t.get_window_extent().y0 for t in labels) > y_top
 
 
+@pytest.mark.slow
 def test_study_frf_zooms_and_differences():
     f = np.geomspace(5, 2000, 6000)
     curves = {"pristine": (f, _synthetic_frf(f, MODES_HZ))}

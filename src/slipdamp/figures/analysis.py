@@ -129,13 +129,18 @@ def energy_text(e_j: float) -> str:
     return f"{e_j * 1e9:.3g} nJ"
 
 
+#: the key to the loop notes, under the title of a figure that has one
+LOOP_NOTE_KEY = ("κ: phase coherence of Fₙ with gₙ over the record; below "
+                 f"{LOOP_COHERENCE_MIN:g} the cycles do not retrace one loop (no closed loop)")
+
+
 def loop_note(slip_n, force_n) -> str | None:
     """The note of a loop panel whose band holds no closed loop (its phase coherence below
     LOOP_COHERENCE_MIN, analysis/harmonics.py loop_coherence), else None."""
     k = loop_coherence(np.asarray(slip_n, float), np.asarray(force_n, float))
     if k >= LOOP_COHERENCE_MIN:
         return None
-    return f"no closed loop:\ncoherence κ = {k:.2f}\n(< {LOOP_COHERENCE_MIN:g}, cycles disagree)"
+    return f"no closed loop\nκ = {k:.2f} < {LOOP_COHERENCE_MIN:g}"
 
 
 def plot_hysteresis(
@@ -181,11 +186,13 @@ def hysteresis_figure(
     with style():
         fig = Figure(figsize=(WIDTH_IN, 2.2 * 2 + 1.0), layout="constrained")
         axes = fig.subplots(2, n_max, squeeze=False)
+        any_note = False
         for row, (loops, areas, name, where) in enumerate(rows):
             g, F = loops
             for n in range(n_max):
                 ax = axes[row, n]
                 note = loop_note(g[n], F[n])
+                any_note = any_note or note is not None
                 ax.plot(1e9 * g[n], 1e3 * F[n], lw=0.4, color=f"C{n}",
                         alpha=0.35 if note else 1.0)
                 if note:
@@ -201,7 +208,7 @@ def hysteresis_figure(
                     ax.set_ylabel(f"{where}\nFₙ (mN)" if where else "Fₙ (mN)",
                                   fontsize=SMALL)
         fig.suptitle("Per-harmonic friction hysteresis loops, slip and force along x "
-                     "(bands n f₁ ± 0.1 f₁)")
+                     "(bands n f₁ ± 0.1 f₁)" + (f"\n{LOOP_NOTE_KEY}" if any_note else ""))
         return fig
 
 

@@ -25,8 +25,13 @@ NEGATIVE_NOTE = (
     "the estimate measures that transfer, not a negative dissipation, and the mode's own "
     "loss is smaller than the transfer."
 )
-#: width of a note's lines (characters) in a full-width figure
-NOTE_WIDTH = 120
+#: width of a note's lines (characters) in a full-width figure (WIDTH_IN)
+NOTE_WIDTH = 110
+
+
+def note_width(fig_width_in: float) -> int:
+    """Characters per note line that fit ``fig_width_in`` inches (NOTE_WIDTH at WIDTH_IN)."""
+    return int(NOTE_WIDTH * fig_width_in / WIDTH_IN)
 
 
 def left_out_lines(left_out: dict[str, str], shown: Sequence[str]) -> list[str]:

@@ -17,8 +17,15 @@ from ..analysis.harmonics import harmonic_dissipation
 from ..analysis.run_analysis import PEAK_LABELS
 from ..record import analysis_file, results
 from ..studies.compare import CaseResult, Comparison, MetricRow
-from .analysis import energy_text, loop_note, plot_eta
-from .damping import NEGATIVE_NOTE, add_note, mark_negative, note_height_in, shade_negative
+from .analysis import LOOP_NOTE_KEY, energy_text, loop_note, plot_eta
+from .damping import (
+    NEGATIVE_NOTE,
+    add_note,
+    mark_negative,
+    note_height_in,
+    note_width,
+    shade_negative,
+)
 from .labels import place_top_labels
 from .style import MODE_COLORS, SMALL, WIDTH_IN, save_figure, style
 
@@ -49,12 +56,17 @@ ZOOM_MARGIN = 0.03
 #: a case's peak further than this fraction from the zoom's centre is not the same mode
 #: (a misidentified peak) and does not widen the zoom
 ZOOM_MAX_SHIFT = 0.15
+#: a zoom reaches at least this many frequency bins beyond its peaks
+ZOOM_MIN_BINS = 2
 
 
 def plot_overlay_frf(results: dict, path, title: str, f_lim=None,
                      reference: str | None = None, parameter: str | None = None) -> list[Path]:
-    """The study's point FRFs as per-mode zooms and differences to the reference
-    (Figs 15, 20, 25): reads every case's analysis.h5 and writes :func:`frf_zoom_figure`."""
+    """The study's point FRFs as per-mode zooms and level differences (Figs 15, 20, 25):
+    reads every case's analysis.h5 and writes :func:`frf_zoom_figure`.  The differences
+    are taken against the study's first damaged case when it has a ``parameter`` (the
+    parameter's own effect, e.g. the friction coefficient's), else against the
+    ``reference`` (the debond's effect)."""
     curves, peaks = {}, {}
     for lab, r in results.items():
         a = analysis_file.read(r.dir / "analysis.h5", ["frf/frequency", "frf/H"])
@@ -67,20 +79,45 @@ def plot_overlay_frf(results: dict, path, title: str, f_lim=None,
     ref = reference if reference in results else next(iter(results))
     modes = results[ref].analysis.modes_stuck_hz
     centres = {m: peaks[ref].get(m, modes[m]) for m in PEAK_LABELS if m in modes}
-    fig = frf_zoom_figure(curves, peaks, centres, ref, title, parameter)
+    # a parameter study: the differences to its first value show the parameter's effect
+    damaged = [lab for lab in results if lab != ref]
+    base = damaged[0] if parameter and reference in results and len(damaged) > 1 else ref
+    fig = frf_zoom_figure(curves, peaks, centres, ref, title, parameter, base=base)
     return save_figure(fig, path)
 
 
 def zoom_windows(centres_hz: dict[str, float], peaks: dict[str, dict[str, float]],
+                 reference: tuple[np.ndarray, np.ndarray] | None = None,
                  margin: float = ZOOM_MARGIN) -> dict[str, tuple[float, float]]:
-    """The frequency window (Hz) of each mode's zoom: from the lowest to the highest peak
-    of that mode over the cases (those within ZOOM_MAX_SHIFT of the centre), widened by
-    ``margin`` (fraction) either side: [f_lo / (1 + margin), f_hi (1 + margin)]."""
+    """The frequency window (Hz) of each mode's zoom.
+
+    It spans the lowest to the highest peak of that mode over the cases (those within
+    ZOOM_MAX_SHIFT of the centre) and, given the ``reference`` curve (frequency (Hz),
+    FRF), its half-power points around the centre (|H| = |H(f_c)| / sqrt 2, sought
+    no further than ZOOM_MAX_SHIFT); then it is widened either side by
+    max(``margin`` f, ZOOM_MIN_BINS frequency bins).
+    """
     out = {}
+    df = 0.0
+    if reference is not None and reference[0].size > 1:
+        df = float(np.median(np.diff(reference[0])))
     for m, fc in centres_hz.items():
         f = [fc] + [p[m] for p in peaks.values()
                     if p.get(m) is not None and abs(p[m] / fc - 1) <= ZOOM_MAX_SHIFT]
-        out[m] = (min(f) / (1 + margin), max(f) * (1 + margin))
+        if reference is not None and reference[0].size:
+            fr, a = reference[0], np.abs(reference[1])
+            near = (fr >= fc * (1 - ZOOM_MAX_SHIFT)) & (fr <= fc * (1 + ZOOM_MAX_SHIFT))
+            k = int(np.argmin(np.abs(fr - fc)))
+            half = a[k] / np.sqrt(2.0)
+            lo_k, hi_k = k, k
+            while lo_k > 0 and near[lo_k - 1] and a[lo_k] > half:
+                lo_k -= 1
+            while hi_k < fr.size - 1 and near[hi_k + 1] and a[hi_k] > half:
+                hi_k += 1
+            f += [float(fr[lo_k]), float(fr[hi_k])]
+        lo, hi = min(f), max(f)
+        out[m] = (lo - max(margin * lo, ZOOM_MIN_BINS * df),
+                  hi + max(margin * hi, ZOOM_MIN_BINS * df))
     return out
 
 
@@ -102,6 +139,7 @@ def frf_zoom_figure(
     reference: str,
     title: str,
     parameter: str | None = None,
+    base: str | None = None,
 ) -> Figure:
     """A study's FRFs drawn so the cases' differences show.
 
@@ -119,6 +157,10 @@ def frf_zoom_figure(
         The study's title.
     parameter : str, optional
         The study's parameter (the legend's title).
+    base : str, optional
+        The case the level differences are taken against (default ``reference``).
+        When it is another case (a parameter study's first value: the parameter's
+        own effect), the reference is left out of the difference panels.
 
     Returns
     -------
@@ -126,13 +168,15 @@ def frf_zoom_figure(
         Top: the reference's |X/F| over the band with the zoom windows shaded and
         labelled (staggered, never overlapping).  Middle: one panel per mode, |X/F|
         (um/N, linear) of every case around its peak (linear frequency), peaks marked.  Bottom, same
-        windows: the level difference to the reference,
-        Delta L = 20 log10(|H_case(f)| / |H_ref(f)|) (dB).
+        windows: the level difference to ``base``,
+        Delta L = 20 log10(|H_case(f)| / |H_base(f)|) (dB).
     """
-    wins = zoom_windows(centres_hz, peaks)
+    base = reference if base is None else base
+    wins = zoom_windows(centres_hz, peaks, curves[reference])
     modes = list(wins)
     colors = _case_colors(list(curves), reference)
     f_ref, H_ref = curves[reference]
+    f_base, H_base = curves[base]
     with style():
         fig = Figure(figsize=(WIDTH_IN, 7.4), layout="constrained")
         ncol = max(1, len(modes))
@@ -160,12 +204,12 @@ def frf_zoom_figure(
                 if fp is not None and lo <= fp <= hi:
                     ax.plot([fp], [1e6 * np.interp(fp, fr, np.abs(H))], "v", color=colors[lab],
                             ms=4)
-                if lab != reference:
-                    ref_on = np.interp(fr[sel], f_ref, np.abs(H_ref))
+                if lab != base and (lab != reference or base == reference):
+                    base_on = np.interp(fr[sel], f_base, np.abs(H_base))
                     with np.errstate(divide="ignore", invalid="ignore"):
-                        d = 20 * np.log10(np.abs(H[sel]) / ref_on)
+                        d = 20 * np.log10(np.abs(H[sel]) / base_on)
                     dax.plot(fr[sel], d, color=colors[lab], lw=0.9)
-            dax.axhline(0.0, color="k", lw=1.0)
+            dax.axhline(0.0, color=colors[base], lw=1.0)
             ax.set_xlim(lo, hi)
             ax.set_title(f"{m} near {centres_hz[m]:.1f} Hz", fontsize=SMALL + 0.5,
                          color=MODE_COLORS.get(m, "k"))
@@ -175,16 +219,17 @@ def frf_zoom_figure(
             ax.grid(True, lw=0.3, alpha=0.5)
             dax.grid(True, lw=0.3, alpha=0.5)
             ax.tick_params(labelbottom=False)
-            ax.set_ylim(bottom=0.0)
             if j == 0:
                 ax.set_ylabel("|X/F| (µm/N)")
-                dax.set_ylabel(f"ΔL to {reference} (dB)", fontsize=SMALL)
+                dax.set_ylabel(f"ΔL to {base} (dB)", fontsize=SMALL)
         handles, labs = (zoom_axes[0].get_legend_handles_labels() if zoom_axes
                          else top.get_legend_handles_labels())
+        order = sorted(range(len(labs)), key=lambda i: labs[i] != reference)
+        handles, labs = [handles[i] for i in order], [labs[i] for i in order]
         fig.legend(handles, labs, loc="outside lower center", ncol=min(len(labs), 5),
                    fontsize=SMALL, title=parameter, title_fontsize=SMALL)
         fig.suptitle(f"{title}: point FRF per mode (▼ peaks) and level difference to "
-                     f"{reference}")
+                     f"{base}")
         place_top_labels(top, [float(np.sqrt(lo * hi)) for lo, hi in wins.values()], modes,
                          [MODE_COLORS.get(m, "k") for m in modes])
         return fig
@@ -301,7 +346,8 @@ def study_damping_figure(
         where = "every case" if len(missing) == n else ", ".join(missing)
         notes.append(f"{k} left out ({where}): {'; '.join(reasons)}")
     with style():
-        h_note = note_height_in(notes, 100) if notes else 0.0
+        width = note_width(WIDTH_IN * 0.85)
+        h_note = note_height_in(notes, width) if notes else 0.0
         fig = Figure(figsize=(WIDTH_IN * 0.85, 3.6 + h_note), layout="constrained")
         gs = fig.add_gridspec(2 if notes else 1, 1,
                               height_ratios=[3.6, h_note] if notes else [1])
@@ -333,7 +379,7 @@ def study_damping_figure(
         ax.grid(True, lw=0.3, alpha=0.5)
         ax.legend(fontsize=7)
         if notes:
-            add_note(fig, gs[1, 0], notes, 100)
+            add_note(fig, gs[1, 0], notes, width)
         return fig
 
 
@@ -363,34 +409,37 @@ def loops_by_case_figure(loops: dict[str, tuple], title: str) -> Figure:
 
     ``loops``: case label -> (g_n (m), F_n (N), S_n (J)), g_n and F_n (n_max, N) the
     band-passed area-weighted mean slip and total friction force along x, S_n the
-    loop areas.  Each panel is titled by case, "region" and n with its area; a panel
-    whose band holds no closed loop (figures/analysis.py loop_note) says so.
+    loop areas.  Each row is labelled by its case, each panel titled "region" and n
+    with its area; a panel whose band holds no closed loop (figures/analysis.py
+    loop_note) says so.
     """
     rows = list(loops)
     n_max = len(next(iter(loops.values()))[0]) if loops else 0
     with style():
         fig = Figure(figsize=(WIDTH_IN, 0.8 + 1.8 * len(rows)), layout="constrained")
         axes = fig.subplots(len(rows), n_max, squeeze=False)
+        any_note = False
         for i, lab in enumerate(rows):
             g, F, S = loops[lab]
             for n in range(n_max):
                 ax = axes[i, n]
                 note = loop_note(g[n], F[n])
+                any_note = any_note or note is not None
                 ax.plot(1e9 * g[n], 1e3 * F[n], lw=0.3, color=f"C{n}",
                         alpha=0.35 if note else 1.0)
                 if note:
                     ax.text(0.5, 0.5, note, transform=ax.transAxes, ha="center",
-                            va="center", fontsize=SMALL - 2, gid="loop-note",
+                            va="center", fontsize=SMALL - 1, gid="loop-note",
                             bbox=dict(fc="white", ec="0.5", lw=0.5, alpha=0.9, pad=1.5))
-                ax.set_title(f"{lab}, region, n = {n + 1}\nS = {energy_text(S[n])}",
-                             fontsize=SMALL - 1)
+                ax.set_title(f"region, n = {n + 1}\nS = {energy_text(S[n])}",
+                             fontsize=SMALL - 0.5)
                 ax.tick_params(labelsize=SMALL - 1.5)
                 if i == len(rows) - 1:
                     ax.set_xlabel("gₙ (nm)", fontsize=SMALL)
                 if n == 0:
-                    ax.set_ylabel("Fₙ (mN)", fontsize=SMALL)
+                    ax.set_ylabel(f"{lab}\nFₙ (mN)", fontsize=SMALL)
         fig.suptitle(f"{title}: region loops per harmonic (area-weighted mean slip and "
-                     "total force along x)")
+                     "total force along x)" + (f"\n{LOOP_NOTE_KEY}" if any_note else ""))
         return fig
 
 
