@@ -256,3 +256,60 @@ def test_downsampled_datasets_offsets_and_errors():
 def test_bad_input_raises_package_error(call, match):
     with pytest.raises(InputError, match=match):
         call()
+
+
+def test_loop_coherence_closed_form():
+    """kappa of two equal tones whose force-to-slip phases differ by d is cos^2(d / 2)
+    (|c1 + c2|^2 / (2 (|c1|^2 + |c2|^2)) with |c1| = |c2|); one tone gives 1."""
+    from slipdamp.analysis.harmonics import LOOP_COHERENCE_MIN, loop_coherence
+
+    fs, n = 1000.0, 4000
+    t = np.arange(n) / fs
+    for d in (0.0, 0.7, 1.6, 2.5, np.pi):
+        g = np.sin(2 * np.pi * 50 * t) + np.sin(2 * np.pi * 52 * t)
+        F = 3 * (np.sin(2 * np.pi * 50 * t + 0.4) + np.sin(2 * np.pi * 52 * t + 0.4 + d))
+        # whole periods of both tones: the Hilbert transform is exact to round-off
+        assert loop_coherence(g, F) == pytest.approx(np.cos(d / 2) ** 2, abs=1e-12)
+    # one tone under any envelope, any fixed phase: a closed loop
+    env = np.exp(-(((t - 2.0) / 0.5) ** 2))
+    k = loop_coherence(env * np.sin(2 * np.pi * 50 * t), env * np.cos(2 * np.pi * 50 * t))
+    assert k == pytest.approx(1.0, abs=1e-9) and k >= LOOP_COHERENCE_MIN
+    assert loop_coherence(np.zeros(n), np.ones(n)) == 0.0
+    with pytest.raises(InputError):
+        loop_coherence(np.zeros(4), np.zeros(5))
+
+
+def test_modal_damping_says_why_a_mode_is_left_out():
+    """A 0.1-s sweep 5-2000 Hz at 8 kHz: B1 (54 Hz) has no crossing 5 periods from the
+    ends, one mode lies above 0.3 fs, one above the sweep, one is barely excited."""
+    from slipdamp.analysis.modal_damping import (
+        ModalSeries,
+        sweep_modal_damping,
+        sweep_modal_damping_left_out,
+    )
+
+    fs, T = 8000.0, 0.1
+    t = np.arange(int(fs * T)) / fs
+    exc = 5.0 * 400.0 ** (t / T)
+    modes = [("B1", 54.0, 1.0), ("B2", 340.0, 1.0), ("L1", 500.0, 1e-4), ("T2", 2200.0, 1.0),
+             ("B1", 2900.0, 1.0)]  # B1's second limit: above 0.3 fs
+    q = np.zeros((t.size, len(modes)))
+    for j, (_, f, a) in enumerate(modes):
+        tc = T * np.log(f / 5.0) / np.log(400.0)
+        q[:, j] = a * np.exp(-(((t - tc) / 0.01) ** 2)) * np.sin(2 * np.pi * f * t) / f
+    k = len(modes)
+    s = ModalSeries(time=t, coordinate=q, labels=tuple(m[0] for m in modes),
+                    limits=("stuck",) * 4 + ("open",),
+                    frequencies_hz=np.array([m[1] for m in modes]),
+                    load_participation=np.ones(k), output_participation=np.ones(k),
+                    force=np.zeros_like(t), dissipated=np.zeros_like(t))
+    kept, why = sweep_modal_damping_left_out(s, fs, exc)
+    assert [m.label for m in kept] == ["B2"] == [m.label for m in sweep_modal_damping(s, fs, exc)]
+    assert set(why) == {"B1", "L1", "T2"}
+    # B1's stuck limit came further (inside the sweep) than its open one (above 0.3 fs)
+    assert why["B1"].startswith("no energy peak at least 5 periods (0.0926 s)")
+    assert why["T2"] == "2200 Hz is outside the sweep"
+    assert why["L1"].startswith("barely excited") and "floor 0.0001" in why["L1"]
+    # energy ratio (1e-4)^2 (equal omega A at both, the amplitudes scaled by 1 / f)
+    ratio = float(why["L1"].split("is ")[1].split(" of")[0])
+    assert ratio == pytest.approx(1e-8, rel=0.1)
