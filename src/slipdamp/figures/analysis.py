@@ -130,8 +130,8 @@ def energy_text(e_j: float) -> str:
 
 
 #: the key to the loop notes, under the title of a figure that has one
-LOOP_NOTE_KEY = ("κ: phase coherence of Fₙ with gₙ over the record; below "
-                 f"{LOOP_COHERENCE_MIN:g} the cycles do not retrace one loop (no closed loop)")
+LOOP_NOTE_KEY = (f"no closed loop: the phase coherence κ of Fₙ with gₙ is below "
+                 f"{LOOP_COHERENCE_MIN:g}, the cycles do not retrace one loop")
 
 
 def loop_note(slip_n, force_n) -> str | None:
@@ -208,7 +208,9 @@ def hysteresis_figure(
                     ax.set_ylabel(f"{where}\nFₙ (mN)" if where else "Fₙ (mN)",
                                   fontsize=SMALL)
         fig.suptitle("Per-harmonic friction hysteresis loops, slip and force along x "
-                     "(bands n f₁ ± 0.1 f₁)" + (f"\n{LOOP_NOTE_KEY}" if any_note else ""))
+                     "(bands n f₁ ± 0.1 f₁)")
+        if any_note:
+            fig.supxlabel(LOOP_NOTE_KEY, fontsize=SMALL)
         return fig
 
 

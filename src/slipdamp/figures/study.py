@@ -438,8 +438,10 @@ def loops_by_case_figure(loops: dict[str, tuple], title: str) -> Figure:
                     ax.set_xlabel("gₙ (nm)", fontsize=SMALL)
                 if n == 0:
                     ax.set_ylabel(f"{lab}\nFₙ (mN)", fontsize=SMALL)
-        fig.suptitle(f"{title}: region loops per harmonic (area-weighted mean slip and "
-                     "total force along x)" + (f"\n{LOOP_NOTE_KEY}" if any_note else ""))
+        fig.suptitle(f"{title}: region loops per harmonic\n(area-weighted mean slip and "
+                     "total friction force along x)")
+        if any_note:
+            fig.supxlabel(LOOP_NOTE_KEY, fontsize=SMALL)
         return fig
 
 
