@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from .style import SMALL, WIDTH_IN, save_figure, style
+from .style import MODE_COLORS, SMALL, WIDTH_IN, save_figure, style
 
 #: line styles of the linear limits: label -> (colour, dash)
 LIMITS = {"stuck": ("C3", "--"), "bonded": ("0.45", ":"), "open": ("C0", "-.")}
@@ -157,7 +157,7 @@ def plot_damage_indicator(cases, modes, shift_pct, zeta_max, path, title: str = 
     with style():
         fig = Figure(figsize=(WIDTH_IN, 3.8), layout="constrained")
         ax = fig.subplots()
-        colors = {m: f"C{i}" for i, m in enumerate(dict.fromkeys(modes))}
+        colors = {m: MODE_COLORS.get(m, f"C{i + 5}") for i, m in enumerate(dict.fromkeys(modes))}
         seen_case, seen_mode = set(), set()
         for c, m, x, z in zip(cases, modes, shift_pct, zeta_max, strict=True):
             if x is None or not z > 0:

@@ -228,8 +228,7 @@ def frf_zoom_figure(
         handles, labs = [handles[i] for i in order], [labs[i] for i in order]
         fig.legend(handles, labs, loc="outside lower center", ncol=min(len(labs), 5),
                    fontsize=SMALL, title=parameter, title_fontsize=SMALL)
-        fig.suptitle(f"{title}: point FRF per mode (▼ peaks) and level difference to "
-                     f"{base}")
+        fig.suptitle(f"{title}\npoint FRF per mode (▼ peaks) and level difference to {base}")
         place_top_labels(top, [float(np.sqrt(lo * hi)) for lo, hi in wins.values()], modes,
                          [MODE_COLORS.get(m, "k") for m in modes])
         return fig
@@ -352,11 +351,17 @@ def study_damping_figure(
         gs = fig.add_gridspec(2 if notes else 1, 1,
                               height_ratios=[3.6, h_note] if notes else [1])
         ax = fig.add_subplot(gs[0, 0])
-        for k in labels:
+        for i, k in enumerate(labels):
             c = MODE_COLORS.get(k, "C0")
             z = [100 * d.get(k, np.nan) for d in damping]
-            ax.plot(xs, z, "o-", color=c, label=k)
-            mark_negative(ax, xs, z, c)
+            if x is None:
+                # separate cases: markers only, each mode a little to the side of the tick
+                xk = [v + 0.08 * (i - (len(labels) - 1) / 2) for v in xs]
+                ax.plot(xk, z, "o", color=c, label=k)
+            else:
+                xk = xs
+                ax.plot(xk, z, "o-", color=c, label=k)
+            mark_negative(ax, xk, z, c)
         for k in shown:
             if k not in labels:
                 ax.plot([], [], "o", mfc="none", mec="0.6", ls="none",
@@ -368,6 +373,7 @@ def study_damping_figure(
                 ax.set_xscale("log")
         else:
             ax.set_xticks(xs, cases, rotation=20, ha="right")
+            ax.set_xlim(-0.5, n - 0.5)
             ax.set_xlabel("case")
         pos = [v for v in z_all if v > 0]
         if pos and len(pos) == len(z_all) and max(pos) >= 100 * min(pos):
