@@ -256,6 +256,17 @@ def test_study_frf_zooms_and_differences():
     assert len(labels) == 4 and boxes_overlap(labels) == []
     for ax in fig.axes:
         assert ax.get_ylabel() == "" or "(" in ax.get_ylabel()  # units
+    # differences to the first damaged case: the reference drops out of them
+    fig = frf_zoom_figure(curves, peaks, MODES_HZ, "pristine", "COF", "contact.mu",
+                          base="mu=0.1")
+    diffs = [ax for ax in fig.axes if "dB" in ax.get_ylabel()]
+    assert "mu=0.1" in diffs[0].get_ylabel() and "mu=0.1" in fig.get_suptitle()
+    lines = diffs[0].get_lines()
+    assert len(lines) == 3  # mu=0.5, mu=1.5 and the zero line
+    fx, dy = lines[0].get_data()
+    want = 20 * np.log10(np.interp(fx, f, np.abs(curves["mu=0.5"][1]))
+                         / np.interp(fx, f, np.abs(curves["mu=0.1"][1])))
+    np.testing.assert_allclose(dy, want, rtol=1e-12, atol=1e-12)
 
 
 def _loops(kind, n=4000, fs=1000.0):

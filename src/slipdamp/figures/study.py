@@ -63,9 +63,9 @@ ZOOM_MIN_BINS = 2
 def plot_overlay_frf(results: dict, path, title: str, f_lim=None,
                      reference: str | None = None, parameter: str | None = None) -> list[Path]:
     """The study's point FRFs as per-mode zooms and level differences (Figs 15, 20, 25):
-    reads every case's analysis.h5 and writes :func:`frf_zoom_figure`.  The differences
-    are taken against the study's first damaged case when it has a ``parameter`` (the
-    parameter's own effect, e.g. the friction coefficient's), else against the
+    reads every case's analysis.h5 and writes :func:`frf_zoom_figure`.  With two or
+    more damaged cases the differences are taken against the first of them (what the
+    study varies: the friction coefficient, the pattern, ...), else against the
     ``reference`` (the debond's effect)."""
     curves, peaks = {}, {}
     for lab, r in results.items():
@@ -79,9 +79,10 @@ def plot_overlay_frf(results: dict, path, title: str, f_lim=None,
     ref = reference if reference in results else next(iter(results))
     modes = results[ref].analysis.modes_stuck_hz
     centres = {m: peaks[ref].get(m, modes[m]) for m in PEAK_LABELS if m in modes}
-    # a parameter study: the differences to its first value show the parameter's effect
+    # two or more damaged cases: the differences to the first show what the study varies
+    # (the pristine beam's own difference, the debond's, dwarfs it)
     damaged = [lab for lab in results if lab != ref]
-    base = damaged[0] if parameter and reference in results and len(damaged) > 1 else ref
+    base = damaged[0] if reference in results and len(damaged) > 1 else ref
     fig = frf_zoom_figure(curves, peaks, centres, ref, title, parameter, base=base)
     return save_figure(fig, path)
 
@@ -221,7 +222,9 @@ def frf_zoom_figure(
             ax.tick_params(labelbottom=False)
             if j == 0:
                 ax.set_ylabel("|X/F| (µm/N)")
-                dax.set_ylabel(f"ΔL to {base} (dB)", fontsize=SMALL)
+                # a long case name stays in the title only
+                dax.set_ylabel(f"ΔL to {base} (dB)" if len(base) <= 14 else "ΔL (dB)",
+                               fontsize=SMALL)
         handles, labs = (zoom_axes[0].get_legend_handles_labels() if zoom_axes
                          else top.get_legend_handles_labels())
         order = sorted(range(len(labs)), key=lambda i: labs[i] != reference)
