@@ -367,3 +367,14 @@ def test_backbone_against_tip_displacement_with_modal_axis():
     # a non-monotone tip amplitude falls back to the proportional map
     fwd, inv = amplitude_maps(tip[::-1].copy(), a)
     np.testing.assert_allclose(inv(fwd(tip)), tip, rtol=1e-12)
+
+
+def test_study_axis_units():
+    from slipdamp.figures.study import energy_unit, parameter_label
+
+    assert parameter_label("contact.mu") == "contact.mu (-)"
+    assert parameter_label("contact.clamping_pressure_mpa") == "contact.clamping_pressure_mpa (MPa)"
+    assert parameter_label("excitation.amplitude_n") == "excitation.amplitude_n (N)"
+    assert parameter_label("solver.rayleigh_alpha_per_s") == "solver.rayleigh_alpha_per_s (1/s)"
+    assert energy_unit(7.4e-6) == ("µJ", 1e-6) and energy_unit(0.02) == ("mJ", 1e-3)
+    assert energy_unit(3e-12) == ("nJ", 1e-9)

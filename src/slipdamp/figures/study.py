@@ -29,6 +29,21 @@ from .damping import (
 from .labels import place_top_labels
 from .style import MODE_COLORS, SMALL, WIDTH_IN, save_figure, style
 
+#: unit of a study parameter from the suffix of its config key (docs/config.md)
+KEY_UNITS = {"_mpa": "MPa", "_mm": "mm", "_hz": "Hz", "_n": "N", "_s": "s", "_m": "m",
+             "_per_s": "1/s", "_pa": "Pa", "_gpa": "GPa", "_kg_m3": "kg/m³"}
+
+
+def parameter_label(key: str) -> str:
+    """Axis label of a study parameter: its key and unit (the key's suffix, e.g.
+    ``contact.clamping_pressure_mpa`` -> MPa; none: dimensionless, "-")."""
+    if "(" in key:
+        return key
+    name = key.rsplit(".", 1)[-1]
+    unit = next((u for suf, u in sorted(KEY_UNITS.items(), key=lambda kv: -len(kv[0]))
+                 if name.endswith(suf)), "-")
+    return f"{key} ({unit})"
+
 
 def _read(r: CaseResult, names: list[str]) -> dict[str, np.ndarray]:
     return results.read(r.dir / "results.h5", names)
@@ -237,28 +252,57 @@ def frf_zoom_figure(
         return fig
 
 
+#: energy units of the FDE overlay: (name, J per unit), largest first
+ENERGY_UNITS = (("mJ", 1e-3), ("µJ", 1e-6), ("nJ", 1e-9))
+
+
+def energy_unit(top_j: float) -> tuple[str, float]:
+    """The largest unit of ENERGY_UNITS in which ``top_j`` (J) is at least 1 (nJ below)."""
+    for name, scale in ENERGY_UNITS:
+        if abs(top_j) >= scale:
+            return name, scale
+    return ENERGY_UNITS[-1]
+
+
 def plot_overlay_fde(results: dict, path, title: str) -> list[Path]:
-    """FDE(t) of every case, inset on the first 20 % of the final value (Figs 16, 21, 26)."""
+    """FDE(t) of every case, inset on the first 20 % of the final value (Figs 16, 21, 26):
+    reads each case's record and writes :func:`fde_overlay_figure`."""
+    curves = {}
+    for lab, r in results.items():
+        d = _read(r, ["time", "energy/friction"])
+        curves[lab] = (d["time"], d["energy/friction"])
+    ref = "pristine" if "pristine" in curves else next(iter(curves))
+    return save_figure(fde_overlay_figure(curves, title, ref), path)
+
+
+def fde_overlay_figure(curves: dict[str, tuple[np.ndarray, np.ndarray]], title: str,
+                       reference: str) -> Figure:
+    """FDE(t) of every case (``curves``: label -> (time (s), FDE (J))), in the unit that
+    keeps the largest final value >= 1 (:func:`energy_unit`), the inset on the onset
+    (up to 20 % of the largest final value) one unit smaller; the ``reference`` black,
+    the others along viridis in their order."""
+    colors = _case_colors(list(curves), reference)
+    top = max((float(np.max(e)) for _, e in curves.values()), default=0.0)
+    unit, scale = energy_unit(top)
+    i_unit = min(len(ENERGY_UNITS) - 1, [u for u, _ in ENERGY_UNITS].index(unit) + 1)
+    iunit, iscale = ENERGY_UNITS[i_unit]
     with style():
         fig = Figure(figsize=(WIDTH_IN, 4.0), layout="constrained")
         ax = fig.add_subplot()
         ins = ax.inset_axes([0.08, 0.45, 0.35, 0.45])
-        top = 0.0
-        for k, (lab, r) in enumerate(results.items()):
-            d = _read(r, ["time", "energy/friction"])
-            t, e = d["time"], d["energy/friction"]
-            ax.plot(t, 1e3 * e, color=f"C{k}", label=lab)
-            ins.plot(t, 1e6 * e, color=f"C{k}", lw=0.8)
-            top = max(top, float(e.max()))
+        for lab, (t, e) in curves.items():
+            ax.plot(t, e / scale, color=colors[lab], label=lab)
+            ins.plot(t, e / iscale, color=colors[lab], lw=0.8)
         if top > 0:
-            ins.set_ylim(-0.01 * top * 1e6, 0.2 * top * 1e6)
-        ins.set_title("onset (µJ)", fontsize=SMALL)
+            ins.set_ylim(-0.01 * top / iscale, 0.2 * top / iscale)
+        ins.set_title(f"onset (FDE in {iunit})", fontsize=SMALL)
+        ins.set_xlabel("t (s)", fontsize=SMALL - 0.5)
         ins.tick_params(labelsize=SMALL - 1)
         ax.set_xlabel("time t (s)")
-        ax.set_ylabel("FDE (mJ)")
+        ax.set_ylabel(f"FDE ({unit})")
         ax.set_title(f"{title}: frictional dissipated energy")
-        ax.legend(loc="lower right", fontsize=SMALL)
-        return save_figure(fig, path)
+        fig.legend(loc="outside right upper", fontsize=SMALL)
+        return fig
 
 
 def plot_study_eta(comparison: Comparison, path) -> list[Path]:
@@ -274,7 +318,7 @@ def plot_afdp_vs(x, afdp, xlabel: str, path, title: str) -> list[Path]:
         fig = Figure(figsize=(WIDTH_IN * 0.7, 3.6), layout="constrained")
         ax = fig.add_subplot()
         ax.plot(x, 1e3 * np.asarray(afdp), "o-", color="k")
-        ax.set_xlabel(xlabel)
+        ax.set_xlabel(parameter_label(xlabel))
         ax.set_ylabel("AFDP = E_f(T) / T (mW)")
         ax.set_title(title)
         ax.grid(True, lw=0.3, alpha=0.5)
@@ -371,7 +415,7 @@ def study_damping_figure(
                         label=f"{k}: left out (see note)")
         ax.axhline(0.0, color="k", lw=0.6, ls=":")
         if x is not None:
-            ax.set_xlabel(f"{parameter} (-)" if parameter else "parameter")
+            ax.set_xlabel(parameter_label(parameter) if parameter else "parameter")
             if min(xs) > 0 and max(xs) >= 10 * min(xs):
                 ax.set_xscale("log")
         else:
