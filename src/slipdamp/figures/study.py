@@ -279,13 +279,12 @@ def fde_overlay_figure(curves: dict[str, tuple[np.ndarray, np.ndarray]], title: 
                        reference: str) -> Figure:
     """FDE(t) of every case (``curves``: label -> (time (s), FDE (J))), in the unit that
     keeps the largest final value >= 1 (:func:`energy_unit`), the inset on the onset
-    (up to 20 % of the largest final value) one unit smaller; the ``reference`` black,
+    (up to 20 % of the largest final value) in the unit of that; the ``reference`` black,
     the others along viridis in their order."""
     colors = _case_colors(list(curves), reference)
     top = max((float(np.max(e)) for _, e in curves.values()), default=0.0)
     unit, scale = energy_unit(top)
-    i_unit = min(len(ENERGY_UNITS) - 1, [u for u, _ in ENERGY_UNITS].index(unit) + 1)
-    iunit, iscale = ENERGY_UNITS[i_unit]
+    iunit, iscale = energy_unit(0.2 * top)
     with style():
         fig = Figure(figsize=(WIDTH_IN, 4.0), layout="constrained")
         ax = fig.add_subplot()
