@@ -27,7 +27,7 @@ from .damping import (
     shade_negative,
 )
 from .labels import place_top_labels
-from .style import MODE_COLORS, SMALL, WIDTH_IN, save_figure, style
+from .style import MODE_COLORS, SMALL, WIDTH_IN, energy_unit, save_figure, style
 
 #: unit of a study parameter from the suffix of its config key (docs/config.md)
 KEY_UNITS = {"_mpa": "MPa", "_mm": "mm", "_hz": "Hz", "_n": "N", "_s": "s", "_m": "m",
@@ -250,18 +250,6 @@ def frf_zoom_figure(
         place_top_labels(top, [float(np.sqrt(lo * hi)) for lo, hi in wins.values()], modes,
                          [MODE_COLORS.get(m, "k") for m in modes])
         return fig
-
-
-#: energy units of the FDE overlay: (name, J per unit), largest first
-ENERGY_UNITS = (("mJ", 1e-3), ("µJ", 1e-6), ("nJ", 1e-9))
-
-
-def energy_unit(top_j: float) -> tuple[str, float]:
-    """The largest unit of ENERGY_UNITS in which ``top_j`` (J) is at least 1 (nJ below)."""
-    for name, scale in ENERGY_UNITS:
-        if abs(top_j) >= scale:
-            return name, scale
-    return ENERGY_UNITS[-1]
 
 
 def plot_overlay_fde(results: dict, path, title: str) -> list[Path]:

@@ -47,6 +47,18 @@ RC: dict[str, object] = {
     "svg.hashsalt": "slipdamp",
 }
 
+#: energy units of the figures: (name, J per unit), largest first
+ENERGY_UNITS = (("mJ", 1e-3), ("µJ", 1e-6), ("nJ", 1e-9))
+
+
+def energy_unit(top_j: float) -> tuple[str, float]:
+    """The largest unit of ENERGY_UNITS in which ``top_j`` (J) is at least 1 (nJ below)."""
+    for name, scale in ENERGY_UNITS:
+        if abs(top_j) >= scale:
+            return name, scale
+    return ENERGY_UNITS[-1]
+
+
 _KNOWN_SUFFIXES = {".png", ".svg", ".pdf"}
 
 
