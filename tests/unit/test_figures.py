@@ -324,6 +324,11 @@ def test_modal_damping_marks_negative_and_left_out_modes():
     assert any(p.get_gid() == "negative-band" for ax in fig.axes for p in ax.patches)
     text = _note_text(fig).replace("\n", " ").replace("   ", " ")
     assert "ζ < 0" in text and f"B1 left out: {reason}" in text and "L1" in text
+    # the mode labels never overlap, even for two modes at one point
+    fig2 = modal_damping_figure(["T1", "B3"], [905.0, 906.0], [1e-4, 1e-4], [0.01, 0.02],
+                                [0.1])
+    labels = [t for ax in fig2.axes for t in ax.texts if t.get_gid() == "mode-label"]
+    assert len(labels) == 2 and boxes_overlap(labels) == []
     # nothing negative, nothing left out: no note, no marks
     fig = modal_damping_figure(["B2"], [339.0], [1.3e-4], [0.1], [2.8])
     assert _negative_markers(fig) == [] and _note_text(fig) == ""

@@ -14,6 +14,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from .labels import separate_labels
 from .style import MODE_COLORS, SMALL, WIDTH_IN, save_figure, style
 
 #: what a negative per-mode damping ratio means (drawn in the figures that show one)
@@ -128,13 +129,13 @@ def modal_damping_figure(labels: Sequence[str], frequency_hz, damping_ratio, amp
                               height_ratios=[3.6, h_note] if notes else [1])
         ax, ax2 = fig.add_subplot(gs[0, 0]), fig.add_subplot(gs[0, 1])
         rows = zip(labels, f, z, amplitude_mm, strict=True)
-        for i, (lab, fi, zi, ai) in enumerate(rows):
+        texts = []
+        for lab, fi, zi, ai in rows:
             c = MODE_COLORS.get(lab, "C0")
             ax.plot(fi, zi, "o", color=c)
             mark_negative(ax, [fi], [zi], c)
-            # neighbours (B3 and T1) alternate above and below their markers
-            ax.annotate(f"{lab} {ai:.3g} mm", (fi, zi), textcoords="offset points",
-                        xytext=(6, 4 if i % 2 == 0 else -10), fontsize=7)
+            texts.append(ax.annotate(f"{lab} {ai:.3g} mm", (fi, zi), textcoords="offset points",
+                                     xytext=(6, 2), fontsize=7, gid="mode-label"))
         if f.size:
             ax.set_xscale("log")
         ax.axhline(0.0, color="k", lw=0.5, ls=":")
@@ -150,6 +151,8 @@ def modal_damping_figure(labels: Sequence[str], frequency_hz, damping_ratio, amp
         ax2.set_title("The paper's ηₙ")
         if notes:
             add_note(fig, gs[1, :], notes)
+        # neighbours (B3 and T1) step apart instead of printing over each other
+        separate_labels(texts)
         return fig
 
 

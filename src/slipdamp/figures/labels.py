@@ -114,6 +114,36 @@ def _raised_top(ax: Axes, lo: float, hi: float, frac: float) -> float:
     return lo + (hi - lo) / (1 - frac)
 
 
+def separate_labels(annotations: Sequence[Annotation], max_moves: int = 12) -> None:
+    """Move annotations (text in offset points) down until no two boxes overlap.
+
+    Labels next to data points (the per-mode damping's "B3 0.0108 mm") cannot go into
+    rows along the top; taken in order of their left edge, each one that overlaps a label
+    already placed steps down by its own height (plus ROW_PAD_PT), at most ``max_moves``
+    times.  The layout is run first so the boxes are final; the labels take no part in it.
+    """
+    if not annotations:
+        return
+    fig = annotations[0].figure
+    for a in annotations:
+        a.set_in_layout(False)
+    fig.draw_without_rendering()
+    px_per_pt = fig.dpi / 72.0
+    order = sorted(annotations, key=lambda a: a.get_window_extent().x0)
+    placed: list = []
+    for a in order:
+        for _ in range(max_moves):
+            b = a.get_window_extent()
+            hit = [p for p in placed if b.x0 < p.x1 and p.x0 < b.x1 and b.y0 < p.y1 and p.y0 < b.y1]
+            if not hit:
+                break
+            dx, dy = a.xyann
+            # below the lowest box it hits
+            drop = (b.y1 - min(p.y0 for p in hit)) / px_per_pt + ROW_PAD_PT
+            a.xyann = (dx, dy - drop)
+        placed.append(a.get_window_extent())
+
+
 def boxes_overlap(annotations: Sequence[Annotation]) -> list[tuple[int, int]]:
     """Pairs (i, j) of ``annotations`` whose drawn boxes overlap (empty when none do)."""
     if not annotations:
