@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
+from matplotlib.ticker import FuncFormatter, LogLocator
 
 from .labels import separate_labels
 from .style import MODE_COLORS, SMALL, WIDTH_IN, save_figure, style
@@ -26,6 +27,8 @@ NEGATIVE_NOTE = (
     "the estimate measures that transfer, not a negative dissipation, and the mode's own "
     "loss is smaller than the transfer."
 )
+#: tick labels of a log axis as plain numbers (200, 300, 500, 1000)
+PLAIN = FuncFormatter(lambda v, _: f"{v:g}")
 #: width of a note's lines (characters) in a full-width figure (WIDTH_IN)
 NOTE_WIDTH = 110
 
@@ -138,6 +141,10 @@ def modal_damping_figure(labels: Sequence[str], frequency_hz, damping_ratio, amp
                                      xytext=(6, 2), fontsize=7, gid="mode-label"))
         if f.size:
             ax.set_xscale("log")
+            ax.xaxis.set_major_formatter(PLAIN)
+            ax.xaxis.set_minor_locator(LogLocator(subs=(2.0, 3.0, 5.0)))
+            ax.xaxis.set_minor_formatter(PLAIN)
+        ax.margins(x=0.12, y=0.12)
         ax.axhline(0.0, color="k", lw=0.5, ls=":")
         shade_negative(ax)
         ax.set_xlabel("frequency at the crossing (Hz)")
@@ -151,7 +158,13 @@ def modal_damping_figure(labels: Sequence[str], frequency_hz, damping_ratio, amp
         ax2.set_title("The paper's ηₙ")
         if notes:
             add_note(fig, gs[1, :], notes)
-        # neighbours (B3 and T1) step apart instead of printing over each other
+        # labels right of the middle go to the left of their markers (inside the axes);
+        # neighbours (B3 and T1) then step apart instead of printing over each other
+        for a in texts:
+            fx = ax.transAxes.inverted().transform(ax.transData.transform(a.xy))[0]
+            if fx > 0.55:
+                a.set_horizontalalignment("right")
+                a.xyann = (-6, a.xyann[1])
         separate_labels(texts)
         return fig
 
