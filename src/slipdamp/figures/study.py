@@ -220,7 +220,7 @@ def frf_zoom_figure(
                 if fp is not None and lo <= fp <= hi:
                     ax.plot([fp], [1e6 * np.interp(fp, fr, np.abs(H))], "v", color=colors[lab],
                             ms=4)
-                if lab != base and (lab != reference or base == reference):
+                if f_base.size and lab != base and (lab != reference or base == reference):
                     base_on = np.interp(fr[sel], f_base, np.abs(H_base))
                     with np.errstate(divide="ignore", invalid="ignore"):
                         d = 20 * np.log10(np.abs(H[sel]) / base_on)
@@ -244,8 +244,9 @@ def frf_zoom_figure(
                          else top.get_legend_handles_labels())
         order = sorted(range(len(labs)), key=lambda i: labs[i] != reference)
         handles, labs = [handles[i] for i in order], [labs[i] for i in order]
-        fig.legend(handles, labs, loc="outside lower center", ncol=min(len(labs), 5),
-                   fontsize=SMALL, title=parameter, title_fontsize=SMALL)
+        if labs:
+            fig.legend(handles, labs, loc="outside lower center", ncol=min(len(labs), 5),
+                       fontsize=SMALL, title=parameter, title_fontsize=SMALL)
         fig.suptitle(f"{title}\npoint FRF per mode (▼ peaks) and level difference to {base}")
         place_top_labels(top, [float(np.sqrt(lo * hi)) for lo, hi in wins.values()], modes,
                          [MODE_COLORS.get(m, "k") for m in modes])
