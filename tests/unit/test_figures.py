@@ -383,3 +383,18 @@ def test_study_axis_units():
     assert parameter_label("solver.rayleigh_alpha_per_s") == "solver.rayleigh_alpha_per_s (1/s)"
     assert energy_unit(7.4e-6) == ("µJ", 1e-6) and energy_unit(0.02) == ("mJ", 1e-3)
     assert energy_unit(3e-12) == ("nJ", 1e-9)
+
+
+def test_top_labels_stay_inside_the_axes():
+    from slipdamp.figures.labels import place_top_labels
+
+    fig = Figure(figsize=(4, 3), layout="constrained")
+    ax = fig.add_subplot()
+    ax.plot([0, 10], [0, 1])
+    ax.set_xlim(0, 10)
+    labels = place_top_labels(ax, [0.5, 0.6, 9.8], ["a long label", "another one", "edge"])
+    fig.draw_without_rendering()
+    box = ax.get_window_extent()
+    assert boxes_overlap(labels) == []
+    assert all(box.x0 <= t.get_window_extent().x0 and t.get_window_extent().x1 <= box.x1
+               for t in labels)

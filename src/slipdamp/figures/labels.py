@@ -91,14 +91,20 @@ def place_top_labels(
     # twice: raising the top can change the tick labels' widths and so the layout
     for _ in range(2):
         fig.draw_without_rendering()
+        right = ax.get_window_extent().x1
         for a in labels:
+            a.set_horizontalalignment("left")
             a.xyann = (2, -2)
+            # a label that would run past the axes' right edge ends at its x instead
+            if a.get_window_extent().x1 > right:
+                a.set_horizontalalignment("right")
+                a.xyann = (-2, -2)
         boxes = [a.get_window_extent() for a in labels]
         px_per_pt = fig.dpi / 72.0
         rows = stagger_rows([(b.x0, b.x1) for b in boxes], gap=GAP_PT * px_per_pt)
         step_pt = max(b.height for b in boxes) / px_per_pt + ROW_PAD_PT
         for a, r in zip(labels, rows, strict=True):
-            a.xyann = (2, -2 - r * step_pt)
+            a.xyann = (a.xyann[0], -2 - r * step_pt)
         # head room: the label rows take this fraction of the axes' height
         ax_h_pt = ax.get_window_extent().height / px_per_pt
         frac = min(0.6, ((max(rows) + 1) * step_pt + 4.0) / ax_h_pt)
