@@ -398,3 +398,15 @@ def test_top_labels_stay_inside_the_axes():
     assert boxes_overlap(labels) == []
     assert all(box.x0 <= t.get_window_extent().x0 and t.get_window_extent().x1 <= box.x1
                for t in labels)
+
+
+def test_nse_panel_shows_per_cent_differences():
+    from slipdamp.figures.analysis import eta_figure
+
+    nse = {"mu=0.1": 1.0070, "mu=0.9": 1.0063, "mu=1.5": 1.0057}
+    fig = eta_figure({k: np.full(6, 0.01) for k in nse}, nse)
+    ax2 = fig.axes[1]
+    lo, hi = ax2.get_ylim()
+    # the axis holds 1 and the values, and is not stretched down to 0 as bars would be
+    assert lo < 1.0 < 1.0057 and 1.0070 < hi and hi - lo < 0.02
+    assert [t.get_text() for t in ax2.get_xticklabels()] == list(nse)

@@ -10,6 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from matplotlib import colormaps
 from matplotlib.figure import Figure
 
 from ..analysis.harmonics import LOOP_COHERENCE_MIN, loop_coherence
@@ -241,30 +242,50 @@ def plot_fde(t, fde, onset, path, stick_loss=None) -> list[Path]:
 
 
 def plot_eta(eta: dict[str, np.ndarray], nse: dict[str, float] | None, path) -> list[Path]:
-    """eta_n bars (n = 1..6) for one or more runs, and their NSE (Figs 12, 17, 22, 27)."""
+    """eta_n bars (n = 1..6) for one or more runs, and their NSE (Figs 12, 17, 22, 27);
+    writes :func:`eta_figure` to ``path``."""
+    return save_figure(eta_figure(eta, nse), path)
+
+
+def eta_figure(eta: dict[str, np.ndarray], nse: dict[str, float] | None) -> Figure:
+    """eta_n bars per harmonic n for each run of ``eta`` (label -> eta_n, -), the runs
+    along viridis in their order; beside them each run's NSE (-) as a marker, the axis
+    around the values and 1 (no change) so differences of a per cent show, one tick per
+    run (rotated)."""
     with style():
         fig = Figure(figsize=(WIDTH_IN, 3.8), layout="constrained")
         if nse:
-            ax, ax2 = fig.subplots(1, 2, width_ratios=[3, 1])
+            ax, ax2 = fig.subplots(1, 2, width_ratios=[3, 1.2])
         else:
             ax, ax2 = fig.subplots(1, 1), None
         names = list(eta)
         n = len(next(iter(eta.values())))
         w = 0.8 / len(names)
+        cmap = colormaps["viridis"]
+        colors = {k: ("C0" if len(names) == 1 else cmap(0.9 * i / (len(names) - 1)))
+                  for i, k in enumerate(names)}
         for k, name in enumerate(names):
-            ax.bar(np.arange(1, n + 1) + (k - (len(names) - 1) / 2) * w, eta[name], w, label=name)
+            ax.bar(np.arange(1, n + 1) + (k - (len(names) - 1) / 2) * w, eta[name], w,
+                   label=name, color=colors[name])
         ax.set_xticks(np.arange(1, n + 1))
         ax.set_xlabel("harmonic n (band n f₁ ± 0.1 f₁)")
         ax.set_ylabel("ηₙ = S_hyst,n / SE_RMS⁽¹⁾ (-)")
         ax.set_title("Pseudo-modal damping index")
         if len(names) > 1:
-            ax.legend()
+            ax.legend(fontsize=SMALL)
         if ax2 is not None:
-            ax2.bar(list(nse), list(nse.values()), color="C2")
+            x = np.arange(len(nse))
+            for i, (k, v) in enumerate(nse.items()):
+                ax2.plot([i], [v], "o", color=colors.get(k, "C2"))
             ax2.axhline(1.0, color="k", lw=0.6, ls=":")
+            ax2.set_xticks(x, list(nse), rotation=45, ha="right", fontsize=SMALL - 0.5)
+            ax2.set_xlim(-0.5, len(nse) - 0.5)
+            ax2.margins(y=0.25)
+            ax2.set_xlabel("run")
             ax2.set_ylabel("NSE (-)")
             ax2.set_title("Normalised strain energy")
-        return save_figure(fig, path)
+            ax2.grid(True, axis="y", lw=0.3, alpha=0.5)
+        return fig
 
 
 def plot_dissipation_map(position, dissipation, path) -> list[Path]:
