@@ -50,19 +50,29 @@ def _read(r: CaseResult, names: list[str]) -> dict[str, np.ndarray]:
 
 
 def plot_overlay_time(results: dict, path, title: str) -> list[Path]:
-    """Load-point displacement of every case, one panel each, same axes (Figs 14, 19, 24)."""
-    n = len(results)
+    """Load-point displacement of every case, one panel each, same axes (Figs 14, 19, 24):
+    reads each case's record and writes :func:`time_overlay_figure`."""
+    curves = {}
+    for lab, r in results.items():
+        d = _read(r, ["time", "response/displacement"])
+        curves[lab] = (d["time"], d["response/displacement"])
+    return save_figure(time_overlay_figure(curves, title), path)
+
+
+def time_overlay_figure(curves: dict[str, tuple[np.ndarray, np.ndarray]], title: str) -> Figure:
+    """One panel per case (``curves``: label -> (time (s), load-point displacement (m))),
+    shared axes, displacement in um."""
+    n = len(curves)
     with style():
         fig = Figure(figsize=(WIDTH_IN, 1.5 + 1.3 * n), layout="constrained")
         axes = fig.subplots(n, 1, sharex=True, sharey=True, squeeze=False)[:, 0]
-        for ax, (lab, r) in zip(axes, results.items(), strict=True):
-            d = _read(r, ["time", "response/displacement"])
-            ax.plot(d["time"], 1e6 * d["response/displacement"], lw=0.4, color="k")
+        for ax, (lab, (t, u)) in zip(axes, curves.items(), strict=True):
+            ax.plot(t, 1e6 * u, lw=0.4, color="k")
             ax.set_title(lab, fontsize=SMALL + 0.5, loc="left")
             ax.set_ylabel("u_z (µm)")
         axes[-1].set_xlabel("time t (s)")
         fig.suptitle(f"{title}: load-point displacement")
-        return save_figure(fig, path)
+        return fig
 
 
 #: half width of a per-mode zoom of a study's FRF beyond the cases' peaks, as a fraction
