@@ -144,3 +144,30 @@ def test_the_walker_sees_imports_inside_functions():
     # the command line imports each job inside its command function
     assert "slipdamp.jobs.run" in graph["slipdamp.cli"]
     assert "slipdamp.jobs.reproduce" in graph["slipdamp.cli"]
+
+
+#: class names defined in more than one module on purpose: each transient solver's
+#: kernel bundles its own compiled arguments under these names, and only its own
+#: problem module imports them (never both side by side)
+SHARED_CLASS_NAMES = {"Arrays", "Operators"}
+
+
+def _class_names() -> dict[str, list[str]]:
+    """Public top-level class name -> the modules that define it."""
+    out: dict[str, list[str]] = {}
+    for name, path in _modules().items():
+        for node in ast.parse(path.read_text()).body:
+            if isinstance(node, ast.ClassDef) and not node.name.startswith("_"):
+                out.setdefault(node.name, []).append(name)
+    return out
+
+
+def test_each_class_name_has_one_meaning():
+    """No two modules define a public class of the same name (a config section is
+    ``...Section``; the model's pairs are ``InterfacePairs``, the frequency-domain
+    element is ``ContactPairs``)."""
+    names = _class_names()
+    assert names["MaterialSection"] == ["slipdamp.config.schema"]
+    twice = {n: m for n, m in names.items() if len(m) > 1 and n not in SHARED_CLASS_NAMES}
+    assert twice == {}
+    assert all(len(names[n]) == 2 for n in SHARED_CLASS_NAMES)

@@ -35,7 +35,7 @@ class _Section(BaseModel):
     model_config = ConfigDict(strict=True, extra="forbid", allow_inf_nan=False, frozen=True)
 
 
-class Geometry(_Section):
+class GeometrySection(_Section):
     """Cantilever of length L (x, clamped at x = 0), width W (y), layers in z."""
 
     length_mm: PositiveFloat = 300.0
@@ -55,7 +55,7 @@ class Geometry(_Section):
         return list(self.ply_angles_deg)
 
 
-class Material(_Section):
+class MaterialSection(_Section):
     """Linear elastic material of every layer: isotropic, or an orthotropic ply.
 
     ``kind = "isotropic"`` (default): ``youngs_modulus_gpa``, ``poisson_ratio``
@@ -166,7 +166,7 @@ class Material(_Section):
         return None
 
 
-class Mesh(_Section):
+class MeshSection(_Section):
     """Structured hexahedral mesh: nx x ny elements in plane, nz_per_layer[i] in layer i."""
 
     nx: Annotated[int, Field(ge=1)] = 60
@@ -174,7 +174,7 @@ class Mesh(_Section):
     nz_per_layer: Annotated[list[Annotated[int, Field(ge=1)]], Field(min_length=1)] = [1, 2]
 
 
-class Debond(_Section):
+class DebondSection(_Section):
     """A debonded rectangle [x_mm] x [y_mm] on interface ``interface`` (1 = lowest).
 
     Its pairs' initial normal gap g_0 (mm, an opening is positive; contact
@@ -220,7 +220,7 @@ class Debond(_Section):
         raise ValueError("must be a number, [g_x0, g_x1] or [[g_00, g_01], [g_10, g_11]] (mm)")
 
 
-class Contact(_Section):
+class ContactSection(_Section):
     """Penalty contact with Coulomb friction on the debonded surfaces (docs/contact.md).
 
     ``mu`` sets both the static and dynamic coefficient; ``mu_static`` and
@@ -245,7 +245,7 @@ class Contact(_Section):
     penalty_scale: PositiveFloat = 0.001
     #: cap of the stick stiffness eps_T,max = stick_penalty_scale * E / h (per unit
     #: area); 0.1 keeps a stuck interface as stiff in shear as the bonded one
-    #: (a debond held shut peaks within 0.2 % of the bonded B1; tests/test_run.py)
+    #: (a debond held shut peaks within 0.2 % of the bonded B1; tests/system/test_run.py)
     stick_penalty_scale: PositiveFloat = 0.1
     #: uniform pressure pressing the layers together on every debonded pair
     clamping_pressure_mpa: Annotated[float, Field(ge=0)] = 0.0
@@ -302,7 +302,7 @@ class Contact(_Section):
 DEFAULT_ELASTIC_SLIP_MM = 1.0e-5
 
 
-class Excitation(_Section):
+class ExcitationSection(_Section):
     """Force at ``point_mm`` along ``direction``; default a log sine sweep (paper Eqs 21-22)."""
 
     kind: Literal["log_sweep", "harmonic", "impulse", "free_decay"] = "log_sweep"
@@ -329,7 +329,7 @@ class Excitation(_Section):
     initial_amplitude_mm: PositiveFloat = 0.5
 
 
-class Solver(_Section):
+class SolverSection(_Section):
     """Transient solver choice and its health limits."""
 
     kind: Literal["explicit", "reduced"] = "explicit"
@@ -351,7 +351,7 @@ class Solver(_Section):
     #: velocity low-passed there).  Off by default: at the default normal penalty the
     #: undamped scheme does not chatter (balance 0.002 %), and the damping would take
     #: 0.2-0.4 mJ of the sweep's dissipation.  0.2 removes the contact chatter of an
-    #: element-scale penalty (penalty_scale 0.1; solver/numerical_damping.py,
+    #: element-scale penalty (penalty_scale 0.1; solver/explicit/numerical_damping.py,
     #: docs/reduced.md "The explicit reference")
     numerical_damping_ratio: Annotated[float, Field(ge=0, lt=1)] = 0.0
     #: corner of that high-pass; default (None) 10 x f_end_hz; 0 = plain beta_num K v
@@ -363,7 +363,7 @@ class Solver(_Section):
     #: 16 (3.125 us at 20 kHz) from the convergence study in docs/reduced.md
     reduced_steps_per_sample: Annotated[int, Field(ge=1, le=1000)] = 16
     #: reduced solver: Newton stops when max |r| < this x contact elastic slip
-    #: (at most 10 nm: solver/reduced.py NEWTON_LENGTH_MAX_M); 3e-3 (3e-11 m by
+    #: (at most 10 nm: solver/reduced/problem.py NEWTON_LENGTH_MAX_M); 3e-3 (3e-11 m by
     #: default) from the tolerance study in docs/reduced.md
     newton_tolerance: Annotated[float, Field(gt=0, le=1)] = 3.0e-3
     newton_max_iterations: Annotated[int, Field(ge=1, le=1000)] = 50
@@ -390,7 +390,7 @@ class Solver(_Section):
 ANTIALIAS_PER_SAMPLE_RATE = 0.35
 
 
-class Output(_Section):
+class OutputSection(_Section):
     """Recorded sample rate (default 4 x excitation.f_end_hz) and its anti-alias filter."""
 
     sample_rate_hz: PositiveFloat | None = None
@@ -399,7 +399,7 @@ class Output(_Section):
     antialias_hz: PositiveFloat | None = None
 
 
-class Modes(_Section):
+class ModesSection(_Section):
     """Modal analysis: number of modes computed per linear limit."""
 
     count: Annotated[int, Field(ge=1, le=500)] = 16
@@ -408,15 +408,15 @@ class Modes(_Section):
 class Config(_Section):
     """A complete, validated slipdamp configuration."""
 
-    geometry: Geometry = Geometry()
-    material: Material = Material()
-    mesh: Mesh = Mesh()
-    debond: list[Debond] = []
-    contact: Contact = Contact()
-    excitation: Excitation = Excitation()
-    solver: Solver = Solver()
-    output: Output = Output()
-    modes: Modes = Modes()
+    geometry: GeometrySection = GeometrySection()
+    material: MaterialSection = MaterialSection()
+    mesh: MeshSection = MeshSection()
+    debond: list[DebondSection] = []
+    contact: ContactSection = ContactSection()
+    excitation: ExcitationSection = ExcitationSection()
+    solver: SolverSection = SolverSection()
+    output: OutputSection = OutputSection()
+    modes: ModesSection = ModesSection()
 
     # -- derived values (SI) -------------------------------------------------
     @property
@@ -444,7 +444,7 @@ class Config(_Section):
 _TOL = 1e-9
 
 
-def _check_gap(d: Debond, key: str) -> None:
+def _check_gap(d: DebondSection, key: str) -> None:
     """A debond's gap: one form, no negative value, a table of >= 3 distinct points not
     on one line (its Delaunay triangulation exists)."""
     if d.gap_mm is not None and d.gap_table is not None:
@@ -478,7 +478,7 @@ def _check_gap(d: Debond, key: str) -> None:
             )
 
 
-def _check_contact_laws(c: Contact) -> None:
+def _check_contact_laws(c: ContactSection) -> None:
     """Each normal law's keys given, and none of another's; Mindlin without elastic slip."""
     for law, keys in c.NORMAL_LAW_KEYS.items():
         for k in keys:

@@ -31,7 +31,7 @@ _TOL = 1e-9
 
 
 @dataclass(frozen=True)
-class ContactPairs:
+class InterfacePairs:
     """Node-to-node contact pairs (SI units).
 
     Attributes
@@ -60,9 +60,9 @@ class ContactPairs:
         return int(self.lower.size)
 
     @staticmethod
-    def empty() -> ContactPairs:
+    def empty() -> InterfacePairs:
         z = np.zeros(0, dtype=int)
-        return ContactPairs(z, z, np.zeros(0), np.zeros((0, 3)), z)
+        return InterfacePairs(z, z, np.zeros(0), np.zeros((0, 3)), z)
 
 
 @dataclass(frozen=True)
@@ -145,7 +145,7 @@ def _report(mesh, rect, dup, face_area) -> DebondReport:
 
 def debond(
     mesh: LayeredMesh, rectangles: list[tuple[int, tuple[float, float], tuple[float, float]]]
-) -> tuple[LayeredMesh, ContactPairs, list[DebondReport]]:
+) -> tuple[LayeredMesh, InterfacePairs, list[DebondReport]]:
     """Apply debond rectangles ``(interface, (x0, x1), (y0, y1))`` (metres) to a mesh.
 
     Returns the mesh with duplicated nodes, the contact pairs and one report
@@ -182,7 +182,7 @@ def debond(
 
     if pairs["lower"]:
         lower = np.concatenate(pairs["lower"])
-        cp = ContactPairs(
+        cp = InterfacePairs(
             lower=lower,
             upper=np.concatenate(pairs["upper"]),
             area=np.concatenate(pairs["area"]),
@@ -190,7 +190,7 @@ def debond(
             interface=np.concatenate(pairs["interface"]),
         )
     else:
-        cp = ContactPairs.empty()
+        cp = InterfacePairs.empty()
     reports = [_report(mesh, r, dup_masks[r[0]], face_area) for r in rectangles]
     new_mesh = LayeredMesh(
         nodes=np.vstack(nodes),

@@ -22,7 +22,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from ..config.schema import Material as MaterialConfig
+from ..config.schema import MaterialSection
 from .hex8i import elasticity_matrix
 from .orthotropic import EngineeringConstants, orthotropic_stiffness, rotate_about_z
 
@@ -88,7 +88,7 @@ class OrthotropicMaterial:
         return math.sqrt(p / self.rho)
 
 
-def material_from_config(mat: MaterialConfig) -> Material | OrthotropicMaterial:
+def material_from_config(mat: MaterialSection) -> Material | OrthotropicMaterial:
     """The SI material of a validated ``[material]`` section."""
     if mat.kind == "orthotropic":
         k = EngineeringConstants(

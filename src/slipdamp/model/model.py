@@ -9,7 +9,7 @@ import scipy.sparse as sp
 
 from ..config.schema import Config
 from .assembly import assemble_layered
-from .debond import ContactPairs, DebondReport, debond
+from .debond import DebondReport, InterfacePairs, debond
 from .gaps import pair_gaps
 from .material import Material, OrthotropicMaterial, material_from_config
 from .mesh import LayeredMesh, structured_mesh
@@ -41,7 +41,7 @@ class Model:
     K: sp.csr_matrix
     mass: np.ndarray
     fixed_dofs: np.ndarray
-    pairs: ContactPairs
+    pairs: InterfacePairs
     debonds: list[DebondReport]
     load_node: int
     load_direction: np.ndarray

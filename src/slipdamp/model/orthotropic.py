@@ -77,7 +77,7 @@ def orthotropic_stiffness(k: EngineeringConstants) -> np.ndarray:
     """6 x 6 stiffness C = S^-1 (Pa) in material axes, symmetrised.
 
     Raises ValueError if S is not positive definite (the config refuses such
-    constants first, naming the key: config/schema.py, Material).
+    constants first, naming the key: config/schema.py, MaterialSection).
     """
     S = orthotropic_compliance(k)
     if np.linalg.eigvalsh(S).min() <= 0.0:
