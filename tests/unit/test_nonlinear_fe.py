@@ -3,7 +3,9 @@
 On the 100-mm test beam with its 50-mm debond (27 pairs): the reduction is exact
 for the open modes below the cut-off, its stuck modes are those of the full FE
 model with the linearised pair springs, and they lie within 1 % of slipdamp's
-bonded limit for B1 (the finite penalties: 0.6 % below at 0.01 MPa).
+bonded limit for B1 (the finite penalties: 0.6 % below at 0.01 MPa).  Its damping
+is the transient solvers' (solver/damping.py): Rayleigh, per layer and global, and
+the modal damping ratios.
 """
 
 from __future__ import annotations
@@ -16,14 +18,17 @@ from helpers import DEBOND, SHORT
 from scipy.sparse.linalg import eigsh
 
 from slipdamp.config import case_config
+from slipdamp.errors import InputError
 from slipdamp.model import build_model
+from slipdamp.nonlinear import epmc
 from slipdamp.nonlinear.fe import (
     default_amplitudes,
     fe_system,
     mode_index,
     stuck_mode_labels,
 )
-from slipdamp.solver.reduced.problem import initial_state, prepare
+from slipdamp.solver.damping import damping_matrix, layer_rayleigh, modal_rayleigh, model_layers
+from slipdamp.solver.reduced.problem import initial_state, open_modes, prepare
 
 CLAMPED = [*SHORT, DEBOND, "contact.clamping_pressure_mpa=0.01"]
 
@@ -144,3 +149,94 @@ def test_pristine_and_open_interface_models():
     f = fe.system.stuck_modes().omega[: fe.n_modes] / (2 * np.pi)
     np.testing.assert_allclose(f, fe.open_frequencies_hz, rtol=1e-7)
     assert fe.system.C is None
+
+
+# ------------------------------------------------ the material damping of the run
+#: per-layer Rayleigh coefficients of the 2 + 4 mm beam (as tests/verification/
+#: test_material_damping.py) and modal damping ratios of the first kept modes
+LAYER_ALPHA, LAYER_BETA = [10.0, 30.0], [3.0e-8, 1.0e-7]
+RATIOS = [0.001, 0.002, 0.003]
+
+
+def _damped(system, k):
+    """|lambda| (rad/s) and zeta = -Re lambda / |lambda| of the ``k`` lowest complex modes
+    of M x'' + C x' + K_T x = 0, K_T the tangent at the static equilibrium."""
+    n = system.n
+    _, _, KT = system.static_equilibrium()
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-KT, -system.C]])
+    B = np.block([[np.eye(n), np.zeros((n, n))], [np.zeros((n, n)), system.M]])
+    lam = sla.eigvals(A, B)
+    lam = lam[lam.imag > 0]
+    lam = lam[np.argsort(np.abs(lam))][:k]
+    return np.abs(lam), -lam.real / np.abs(lam)
+
+
+@pytest.mark.slow
+def test_rayleigh_and_modal_ratios_give_the_closed_form_damping():
+    """Unclamped (the pairs open at rest, the tangent is the open structure's), global
+    Rayleigh a, b and modal ratios: every kept mode's complex eigenvalue has
+    zeta_i = a / (2 w_i) + b w_i / 2 + zeta_i (given), the reduced solver's c_i / (2 w_i).
+    The bound 1e-6 relative: the kept frequencies are those of the FE model to 1e-7."""
+    a, b = 20.0, 2.0e-7
+    cfg = case_config("pristine", [*SHORT, DEBOND, 'solver.kind="reduced"',
+                                   f"solver.rayleigh_alpha_per_s={a}",
+                                   f"solver.rayleigh_beta_s={b}",
+                                   f"solver.modal_damping_ratio={RATIOS}"])
+    model = build_model(cfg)
+    fe = fe_system(cfg, model, references=False)
+    w0 = 2 * np.pi * fe.open_frequencies_hz
+    given = np.r_[RATIOS, np.full(fe.n_modes - len(RATIOS), RATIOS[-1])]
+    w, zeta = _damped(fe.system, fe.n_modes)
+    np.testing.assert_allclose(w, w0, rtol=1e-6)
+    np.testing.assert_allclose(zeta, a / (2 * w0) + b * w0 / 2 + given, rtol=1e-6)
+    # equal per-layer coefficients are the global Rayleigh damping bit for bit
+    lay = case_config("pristine", [*SHORT, DEBOND, f"material.rayleigh_alpha_per_s={[a, a]}",
+                                   f"material.rayleigh_beta_s={[b, b]}"])
+    glob = case_config("pristine", [*SHORT, DEBOND, f"solver.rayleigh_alpha_per_s={a}",
+                                    f"solver.rayleigh_beta_s={b}"])
+    C_lay = fe_system(lay, model, references=False).system.C
+    assert np.array_equal(C_lay, fe_system(glob, model, references=False).system.C)
+    # a list longer than the kept modes is refused, naming the key and the cut-off
+    long = case_config("pristine", [*SHORT, DEBOND, 'solver.kind="reduced"',
+                                    f"solver.modal_damping_ratio={[0.01] * 40}"])
+    with pytest.raises(InputError, match=r"solver.modal_damping_ratio.*--cutoff-hz"):
+        fe_system(long, model, references=False)
+
+
+def test_per_layer_rayleigh_is_the_transient_solvers_c():
+    """Per-layer Rayleigh damping: the kept modes' block of the System's C is
+    Phi^T C Phi of the FE damping matrix the explicit solver steps with (1e-10 of its
+    largest entry: the reduction's round-off), its diagonal the reduced solver's
+    c_i = phi_i^T C phi_i (modal_rayleigh)."""
+    cfg = case_config("pristine", [*SHORT, DEBOND, f"material.rayleigh_alpha_per_s={LAYER_ALPHA}",
+                                   f"material.rayleigh_beta_s={LAYER_BETA}"])
+    model = build_model(cfg)
+    fe = fe_system(cfg, model, references=False)
+    lr = layer_rayleigh(cfg, model_layers(model))
+    w2, phi = open_modes(model, fe.cutoff_hz)
+    c_full = phi.T @ np.asarray(damping_matrix(model, lr) @ phi)
+    X = fe.system.stuck_modes().shapes[:, : fe.n_modes]  # the open modes (unclamped)
+    X = X * np.sign(np.einsum("ij,ij->j", fe.T @ X, phi))
+    c_sys = X.T @ fe.system.C @ X
+    assert np.abs(c_sys - c_full).max() < 1e-10 * np.abs(c_full).max()
+    # the layers differ, so C couples the modes (what a diagonal modal damping leaves out)
+    assert np.abs(c_full - np.diag(np.diag(c_full))).max() > 0.01 * np.abs(c_full).max()
+    np.testing.assert_allclose(np.diag(c_sys), modal_rayleigh(model, lr, w2, phi), rtol=1e-10)
+
+
+@pytest.mark.slow
+def test_epmc_at_stick_rings_at_the_mass_proportional_damping(clamped):
+    """Clamped (the pairs stuck), per-layer alpha = [a, a]: at an amplitude well inside
+    the elastic slip, EPMC's B1 damping ratio is a / (2 w_B1), the closed form of
+    mass-proportional damping for any mode shape (to 1e-5: the Newton tolerance and
+    the friction's dissipation, nil in stick)."""
+    a = 20.0
+    cfg = case_config("pristine", CLAMPED + [f"material.rayleigh_alpha_per_s={[a, a]}"])
+    _, model, _ = clamped
+    fe = fe_system(cfg, model, references=False)
+    i = mode_index(fe, model, "B1")
+    bb = epmc(fe.system, mode=i, amplitudes=default_amplitudes(fe, i, levels=5)[:1],
+              harmonics=1)
+    assert bb.converged.all()
+    assert bb.zeta[0] == pytest.approx(a / (2 * bb.stuck_omega), rel=1e-5)
+    assert bb.omega[0] == pytest.approx(bb.stuck_omega, rel=1e-5)

@@ -185,6 +185,8 @@ def prepare_hbm(
         fe = fe_system(cfg, model, cutoff_hz=cutoff_hz, references=False)
     except np.linalg.LinAlgError as exc:
         raise RunError(f"hbm: the reduction failed: {exc}") from None
+    except InputError:  # solver.modal_damping_ratio against the kept modes
+        raise
     except ValueError as exc:  # no mode below the cut-off
         raise InputError("--cutoff-hz", str(exc)) from None
     try:

@@ -180,6 +180,8 @@ def prepare_nlmodes(
         fe = fe_system(cfg, model, cutoff_hz=cutoff_hz) if fe is None else fe
     except np.linalg.LinAlgError as exc:
         raise RunError(f"nlmodes: the reduction failed: {exc}") from None
+    except InputError:  # solver.modal_damping_ratio against the kept modes
+        raise
     except ValueError as exc:  # no mode below the cut-off
         raise InputError("--cutoff-hz", str(exc)) from None
     try:

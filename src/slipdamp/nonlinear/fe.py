@@ -32,8 +32,14 @@ The reduction is exact for the kept open modes: they are eigenpairs of
 (K_r, M_r), and every other eigenvalue of the pencil lies above the cut-off
 (Psi is M-orthogonal to the kept modes, so its Rayleigh quotients exceed the
 first mode left out).  Statically it is exact for every load in the span of
-P.  Rayleigh damping C = alpha M_r + beta K_r (solver.rayleigh_alpha_per_s,
-solver.rayleigh_beta_s; None when both are zero); the static force is
+P.  The material damping is the transient solvers' (solver/damping.py):
+C_r = T^T C T with C = sum_l (a_l M_l + b_l K_l), the layer coefficients
+a_l = solver.rayleigh_alpha_per_s + material.rayleigh_alpha_per_s[l] (b_l
+likewise), which is a M_r + b K_r when every layer has the same a and b; plus
+the modal damping ratios (solver.modal_damping_ratio) on the kept modes,
+2 zeta_i omega_i on q_i (the q block of the hybrid coordinates is the modal
+one: S maps q to itself), as the reduced solver damps its modes.  C is None
+when there is no damping.  The static force is
 f_r = T^T f_0 (clamping pressure, gravity).  The pairs become one
 :class:`~slipdamp.nonlinear.elements.ContactPairs` element whose Q picks the
 (g_N, g_T1, g_T2) rows of y, with the areas, penalties and friction law of
@@ -80,6 +86,7 @@ from ..model import Model, build_model
 from ..modes.eigen import LABELLED_MODES, solve_modes
 from ..modes.labels import label_modes
 from ..solver.common import static_loads
+from ..solver.damping import damping_matrix, layer_rayleigh, modal_ratios, model_layers
 from ..solver.reduced.problem import force_basis, open_modes, pair_frames
 from .elements import ContactPairs
 from .system import System
@@ -186,6 +193,27 @@ def _hybrid(b: _Basis, mass: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.nda
     return _sym(M), _sym(K), T
 
 
+def _damping(cfg: Config, model: Model, b: _Basis, M: np.ndarray, K: np.ndarray,
+             T: np.ndarray, cutoff_hz: float) -> np.ndarray | None:
+    """C_r of the hybrid coordinates (module docstring), None without damping.
+
+    Raises InputError (a ValueError) naming ``solver.modal_damping_ratio`` when its list
+    is longer than the modes kept below ``cutoff_hz``.
+    """
+    lr = layer_rayleigh(cfg, model_layers(model))
+    C = None
+    if lr.any and lr.uniform_alpha and lr.uniform_beta:
+        C = lr.alpha[0] * M + lr.beta[0] * K
+    elif lr.any:
+        C = _sym(T.T @ np.asarray(damping_matrix(model, lr) @ T))
+    zeta = modal_ratios(cfg, b.w2.size, f"the cut-off {cutoff_hz:g} Hz (--cutoff-hz)")
+    if np.any(zeta):
+        C = np.zeros_like(M) if C is None else C
+        n_m = b.w2.size
+        C[np.arange(n_m), np.arange(n_m)] += 2.0 * zeta * np.sqrt(b.w2)
+    return C
+
+
 def _contact_element(model: Model, cp: ContactParameters, n_m: int, n: int) -> ContactPairs:
     """The pairs as one element on the coordinates (g_N, g_T1, g_T2) that follow the modes."""
     iface = cp.interface(model)
@@ -219,7 +247,7 @@ def fe_system(
     Parameters
     ----------
     cfg : Config
-        The configuration (contact parameters, static loads, Rayleigh damping).
+        The configuration (contact parameters, static loads, material damping).
     model : Model, optional
         Its model, when already built.
     cutoff_hz : float
@@ -239,7 +267,8 @@ def fe_system(
     ------
     ValueError
         The model has no contact pairs (a pristine beam has no friction), or the
-        cut-off keeps no mode.
+        cut-off keeps no mode, or fewer modes than ``solver.modal_damping_ratio``
+        lists (an InputError naming that key).
     """
     model = build_model(cfg) if model is None else model
     n_pairs = model.pairs.n_pairs
@@ -257,9 +286,7 @@ def fe_system(
     if n_m == 0:
         raise ValueError(f"no open-interface mode below the cut-off {cutoff_hz:g} Hz")
     M, K, T = _hybrid(b, model.mass)
-    s = cfg.solver
-    alpha, beta = s.rayleigh_alpha_per_s, s.rayleigh_beta_s
-    C = alpha * M + beta * K if (alpha or beta) else None
+    C = _damping(cfg, model, b, M, K, T, cutoff_hz)
     pairs = _contact_element(model, cp, n_m, K.shape[0])
     has_static = n_f == 3 * n_pairs + 2
     labels = _coordinate_labels(n_m, n_pairs, has_static)

@@ -16,6 +16,10 @@ The reduced solver adds constant modal damping ratios zeta_i
 (``solver.modal_damping_ratio``) to its kept modes, c_i = 2 zeta_i omega_i
 (:func:`modal_ratios`).  The explicit solver has no modes to give them to.
 
+The frequency-domain solvers (nlmodes, hbm: nonlinear/fe.py) take the same
+damping on their reduced coordinates: C_r = T^T C T (a M_r + b K_r when every
+layer has the same coefficients) plus 2 zeta_i omega_i on each kept mode.
+
 Per mode the damping is c_jj = phi_j^T C phi_j (1/s) for a mass-normalised
 phi_j (:func:`projection_damping`): results.h5 stores it for every projection
 mode (``modal/damping``), and the analysis books c_jj x_j'^2 of a mode as its
@@ -168,11 +172,14 @@ def coupling_index(C: sp.spmatrix, phi: np.ndarray, omega2: np.ndarray
     return float(e.flat[k]), (k // e.shape[1], k % e.shape[1])
 
 
-def modal_ratios(cfg: Config, n_modes: int) -> np.ndarray:
-    """zeta_i of the reduced solver's ``n_modes`` kept modes (lowest first): the one
+def modal_ratios(cfg: Config, n_modes: int, cutoff: str = "solver.mode_cutoff_hz"
+                 ) -> np.ndarray:
+    """zeta_i of the ``n_modes`` kept open-interface modes (lowest first): the one
     value for all, or the list with its last entry repeated above its end; zeros when
     ``solver.modal_damping_ratio`` is not given.  A list longer than the kept modes is
-    refused (InputError naming the key)."""
+    refused (InputError naming the key; ``cutoff`` names what sets the kept modes: the
+    reduced solver's ``solver.mode_cutoff_hz``, the frequency-domain jobs' ``--cutoff-hz``).
+    """
     z = cfg.solver.modal_damping_ratio
     if z is None:
         return np.zeros(n_modes)
@@ -181,8 +188,7 @@ def modal_ratios(cfg: Config, n_modes: int) -> np.ndarray:
     if len(z) > n_modes:
         raise InputError(
             "solver.modal_damping_ratio",
-            f"has {len(z)} entries but the reduced solver keeps {n_modes} modes below "
-            "solver.mode_cutoff_hz",
+            f"has {len(z)} entries but {n_modes} modes are kept below {cutoff}",
         )
     out = np.full(n_modes, float(z[-1]))
     out[: len(z)] = z
