@@ -51,7 +51,9 @@ from slipdamp.contact.normal import (
     greenwood_williamson_pressure,
     normal_energy,
     normal_response,
+    opening_overclosure,
     rough_law,
+    tangent_at_pressure,
 )
 from slipdamp.contact.parameters import contact_parameters, mindlin_ratio
 from slipdamp.contact.states import OPEN, SLIP, STICK
@@ -60,7 +62,7 @@ from slipdamp.model import build_model
 from slipdamp.modes import solve_modes
 from slipdamp.nonlinear.fe import fe_system
 from slipdamp.record import results, schema
-from slipdamp.solver import get_solver
+from slipdamp.solver import get_solver, reduced
 from slipdamp.solver.explicit.stability import contact_springs
 
 E, H_ELEM = 69e9, 2e-3  # the default beam's modulus and element height at the interface
@@ -76,6 +78,11 @@ LAWS = {
     "exponential": (EXP, -1.2e-6, 4.5e-6),
     "rough": (RGH, -0.1e-6, 0.5e-6),
 }
+#: the config keys of the two physical laws (the same laws as EXP and RGH)
+EXP_KEYS = ['contact.normal_law="exponential"', "contact.clearance_um=1",
+            "contact.pressure_at_contact_mpa=0.01"]
+ROUGH_KEYS = ['contact.normal_law="rough"', "contact.rms_roughness_um=1",
+              "contact.asperity_density_per_mm2=1000", "contact.asperity_radius_um=40"]
 
 
 # ------------------------------------------------------------------- 1. gap forms
@@ -400,6 +407,53 @@ def test_stable_step_springs_use_the_largest_normal_stiffness():
     assert max(k) <= cp.normal_law.k_max * (1 + 1e-12)
 
 
+@pytest.mark.parametrize("name", LAWS)
+def test_tangent_at_pressure_inverts_the_law(name):
+    """tangent_at_pressure(p(h)) = k(h) at every closed overclosure of the law's range
+    (1e-9: h is solved to 1e-15 of the law's length, and h >= 1e-3 length keeps k's
+    relative sensitivity to h below 1e3), k_max at the cap, 0 (linear: eps_N) at p = 0."""
+    law, lo, hi = LAWS[name]
+    h = np.linspace(lo, hi, 301)
+    resp = np.array([normal_response(v, EPS_N, law) for v in h])
+    closed, p, k = resp[:, 0].astype(bool), resp[:, 1], resp[:, 2]
+    if law.length:  # away from the onset, where k -> 0
+        closed &= h > opening_overclosure(law) + 1e-3 * law.length
+    eps = np.full(p.size, EPS_N)
+    np.testing.assert_allclose(tangent_at_pressure(law, eps, p)[closed], k[closed], rtol=1e-9)
+    zero = tangent_at_pressure(law, eps[:2], np.array([0.0, 2.0 * (law.p_max or 1.0)]))
+    expected = [EPS_N, EPS_N] if law is LINEAR_LAW else [0.0, law.k_max]
+    np.testing.assert_array_equal(zero, expected)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("laws", [("linear", []), ("exponential", EXP_KEYS),
+                                  ("rough", ROUGH_KEYS)], ids=lambda v: v[0])
+def test_summary_reports_the_normal_stiffness_of_its_law(tmp_path, laws):
+    """summary.json of a clamped run (0.05 MPa, reduced solver): ``normal_law``, the
+    largest tangent (eps_N of the linear law, the cap k_max of the others) and the range
+    of the pairs' tangents at t = 0, against k(h) of the law at the overclosures of the
+    solver's own initial state (1e-6: the recorded pressures are float32)."""
+    name, keys = laws
+    cfg = case_config("pristine", SHORT + [DEBOND, *keys, "contact.clamping_pressure_mpa=0.05",
+                                           'solver.kind="reduced"', *sweep(0.001, 300, 3000)])
+    s = run(cfg, tmp_path / "r", progress=False).summary
+    model = build_model(cfg)
+    cp = contact_parameters(cfg, model)
+    assert s["normal_law"] == name
+    k_max = cp.eps_n.max() if name == "linear" else cp.normal_law.k_max
+    assert s["penalty_normal_pa_per_m"] == k_max
+    problem = reduced.prepare(cfg, model)
+    y = reduced.initial_state(model, problem).arrays.y
+    h = -(y[: 3 * model.pairs.n_pairs: 3] + model.pairs.gap)
+    k = np.array([normal_response(v, e, cp.normal_law)[2] for v, e in zip(h, cp.eps_n,
+                                                                        strict=True)])
+    assert np.all(h > 0)  # every pair closed by the clamping
+    if name != "linear":  # the pairs' pressures, so their tangents, differ
+        assert np.ptp(k) > 0.1 * k.max()
+    np.testing.assert_allclose(s["normal_tangent_initial_pa_per_m"], [k.min(), k.max()],
+                               rtol=1e-6)
+
+
 # ------------------------------------------------- 5. gaps in the transient solvers
 
 def _run_pairs(cfg):
@@ -521,10 +575,6 @@ def test_frequency_domain_pairs_held_open_are_the_open_limit():
     np.testing.assert_allclose(f[: f_open.size], f_open, rtol=1e-7)
 
 
-EXP_KEYS = ['contact.normal_law="exponential"', "contact.clearance_um=1",
-            "contact.pressure_at_contact_mpa=0.01"]
-ROUGH_KEYS = ['contact.normal_law="rough"', "contact.rms_roughness_um=1",
-              "contact.asperity_density_per_mm2=1000", "contact.asperity_radius_um=40"]
 
 
 @pytest.mark.parametrize("kind", ["explicit", "reduced"])

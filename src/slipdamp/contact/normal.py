@@ -261,6 +261,43 @@ def greenwood_williamson_pressure(d: np.ndarray, sigma: float, density: float,
             * np.exp(-np.asarray(d, dtype=float) / sigma))
 
 
+def tangent_at_pressure(nl: NormalLaw, eps_n: np.ndarray, pressure: np.ndarray) -> np.ndarray:
+    """The tangent k = dp/dh (Pa/m) of law ``nl`` where it carries ``pressure`` (Pa).
+
+    Parameters
+    ----------
+    nl : NormalLaw
+        The law.
+    eps_n : (n,) array
+        The linear law's penalty eps_N of each pair (Pa/m).
+    pressure : (n,) array
+        Each pair's pressure p >= 0 (Pa).
+
+    Returns
+    -------
+    (n,) array
+        LINEAR: eps_N whatever p (its only tangent once closed).  EXPONENTIAL and
+        ROUGH: k(h) at the overclosure h with p(h) = p (p increases strictly with h
+        once closed, so h is unique; solved to 1e-15 of the law's length), k_max at
+        or beyond p_max, and the opening's tangent 0 at p = 0.
+    """
+    p = np.asarray(pressure, dtype=float)
+    eps_n = np.broadcast_to(np.asarray(eps_n, dtype=float), p.shape)
+    if nl.kind == LINEAR:
+        return eps_n.copy()
+    values, where = np.unique(p, return_inverse=True)
+    k = np.zeros(values.size)
+    lo = opening_overclosure(nl)
+    for i, v in enumerate(values):
+        if v >= nl.p_max:
+            k[i] = nl.k_max
+        elif v > 0:
+            h = brentq(lambda h, v=v: _curve(h, nl)[1] - v, lo, nl.h_max,
+                       xtol=1e-15 * nl.length, rtol=1e-15)
+            k[i] = _curve(h, nl)[2]
+    return k[where.reshape(p.shape)]
+
+
 def max_stiffness(nl: NormalLaw, eps_n: np.ndarray) -> np.ndarray:
     """The largest normal tangent of each pair (Pa/m): eps_N (LINEAR), k_max otherwise."""
     eps_n = np.asarray(eps_n, dtype=float)

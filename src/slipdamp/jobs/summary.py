@@ -25,6 +25,8 @@ import numpy as np
 from .._version import __version__
 from ..analysis.run_analysis import AnalysisSummary
 from ..config import Config, config_hash
+from ..contact.normal import KIND_NAMES, tangent_at_pressure
+from ..contact.parameters import ContactParameters
 from ..contact.states import OPEN, SLIP, STICK
 from ..io import write_json
 from ..model import Model
@@ -92,6 +94,23 @@ def _stuck_b1(res_path: Path, model: Model) -> float | None:
     return dict((lab, hz) for lab, lim, hz in modes if lim == "stuck").get("B1")
 
 
+def _normal_stiffness(cp: ContactParameters, res_path: Path, n_pairs: int) -> dict:
+    """The normal law and the stiffness it gives the pairs (docs/results-format.md):
+    the largest tangent dp/dh any pair can take (eps_N of the linear law, k_max of the
+    others), and the range over the pairs of the tangent at their pressure at t = 0."""
+    law = cp.normal_law
+    if not n_pairs:
+        return {"normal_law": KIND_NAMES[law.kind], "penalty_normal_pa_per_m": None,
+                "normal_tangent_initial_pa_per_m": None}
+    p0 = results.read_sample(res_path, "contact/pressure", 0)
+    k0 = tangent_at_pressure(law, cp.eps_n, p0)
+    return {
+        "normal_law": KIND_NAMES[law.kind],
+        "penalty_normal_pa_per_m": float(cp.max_normal_stiffness.max()),
+        "normal_tangent_initial_pa_per_m": [float(k0.min()), float(k0.max())],
+    }
+
+
 def run_figures(
     cfg: Config, model: Model, solver: Solver, problem, res_path: Path, wall_s: float,
     integration_s: float, resumed: bool,
@@ -137,7 +156,7 @@ def run_figures(
         "viscous_j": float(E[-1, schema.VISCOUS]),
         "max_external_work_j": balance.max_w,
         "elastic_slip_m": problem.contact.gamma_crit,
-        "penalty_normal_pa_per_m": float(problem.contact.eps_n.max()) if n_pairs else None,
+        **_normal_stiffness(problem.contact, res_path, n_pairs),
         "fraction_open": counts[OPEN] / n_ps if n_pairs else None,
         "fraction_stick": counts[STICK] / n_ps if n_pairs else None,
         "fraction_slip": counts[SLIP] / n_ps if n_pairs else None,

@@ -189,6 +189,12 @@ def read(path: Path, names: list[str] | None = None) -> dict[str, np.ndarray]:
         return {k: f[k][()] for k in names}
 
 
+def read_sample(path: Path, name: str, index: int = 0) -> np.ndarray:
+    """Sample ``index`` of the timed dataset ``name`` (one row read, not the dataset)."""
+    with h5py.File(path, "r", libver="latest", swmr=True) as f:
+        return np.asarray(f[name][index])
+
+
 def energy_matrix(path: Path) -> np.ndarray:
     """(n, 9) energies of a record, columns in the order of schema.ENERGY (a record of
     format 2 has no energy/material: zeros)."""
