@@ -68,3 +68,30 @@ def test_a_run_without_analysis_exports_its_time_series_and_says_what_it_left_ou
     sets = pyuff.UFF(str(tmp_path / "r" / "export" / "r.uff")).read_sets()
     assert [s["type"] for s in sets] == [151, 164, 58, 58, 58]
     assert [s["func_type"] for s in sets[2:]] == [1, 1, 1]  # time responses only
+
+
+def test_the_load_node_is_read_from_the_record(tmp_path, monkeypatch):
+    """The record stores the load node and direction: the export takes them from it and
+    builds no model (build_model made to fail), on a load along -y (reference -2); a
+    record without them (written before they were stored) gets the same node from
+    the rebuilt model."""
+    from slipdamp.interop import uff
+    from slipdamp.model import build_model
+
+    cfg = case_config("pristine", [*SHORT, "excitation.direction=[0.0,-1.0,0.0]",
+                                   "excitation.duration_s=0.002"])
+    run(cfg, tmp_path / "r", progress=False, analyze=False)
+    node = build_model(cfg).load_node + 1
+
+    def no_model(_cfg):
+        raise AssertionError("the export rebuilt the model")
+
+    monkeypatch.setattr(uff, "build_model", no_model)
+    sets, _, _ = uff.uff_datasets(tmp_path / "r")
+    got = [(s["rsp_node"], s["ref_node"], s["ref_dir"]) for s in sets[2:]]
+    assert got == [(node, node, -2)] * 3
+    monkeypatch.undo()
+    with h5py.File(tmp_path / "r" / "results.h5", "a") as f:
+        del f.attrs["load_node"], f.attrs["load_direction"]
+    sets, _, _ = uff.uff_datasets(tmp_path / "r")
+    assert [(s["rsp_node"], s["ref_dir"]) for s in sets[2:]] == [(node, -2)] * 3

@@ -21,7 +21,7 @@ its sign.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -123,9 +123,11 @@ def uff_datasets(run_dir: Path) -> tuple[list[dict], tuple[str, ...], tuple[str,
 
     run_dir = Path(run_dir)
     rec = results.load(run_dir, min_samples=2)
-    model = build_model(rec.cfg)
-    node = int(model.load_node) + 1
-    ref_dir = direction_code(model.load_direction)
+    if rec.load_node is None:  # a record written before the load point was stored
+        model = build_model(rec.cfg)
+        rec = replace(rec, load_node=int(model.load_node), load_direction=model.load_direction)
+    node = rec.load_node + 1
+    ref_dir = direction_code(rec.load_direction)
     sets = [
         pyuff.prepare_151(
             model_name=run_dir.name[:80],

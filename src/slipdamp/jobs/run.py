@@ -241,6 +241,9 @@ def _start(cfg: Config, model: Model, basis: ModalBasis, solver: Solver, problem
         "dt_s": grid.dt,
         "sample_rate_hz": grid.sample_rate,
         "steps_per_sample": grid.steps_per_sample,
+        # the load point, so that exports need not rebuild the model (interop/uff.py)
+        "load_node": int(model.load_node),
+        "load_direction": np.asarray(model.load_direction, dtype=float),
     }
     pairs = model.pairs
     load_dofs = 3 * model.load_node + np.arange(3)

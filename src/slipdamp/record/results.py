@@ -291,6 +291,10 @@ class Record:
     #: c_jj = phi_j^T C phi_j (1/s) of each projection mode: its material damping (zeros
     #: in a record of format 2)
     modal_damping_per_s: np.ndarray | None = None
+    #: the load node (0-based mesh node) and its unit direction (3,), from the record's
+    #: root attributes; None in a record written before they were stored
+    load_node: int | None = None
+    load_direction: np.ndarray | None = None
 
     @property
     def n_pairs(self) -> int:
@@ -333,6 +337,9 @@ def load(run_dir: str | Path, min_samples: int = MIN_SAMPLES) -> Record:
                 for attr, name in RECORD_FIELDS.items()
             }
             arrays.update(_modal_arrays(f, n))
+            if "load_node" in f.attrs:
+                arrays["load_node"] = int(f.attrs["load_node"])
+                arrays["load_direction"] = np.asarray(f.attrs["load_direction"], dtype=float)
     except (OSError, KeyError) as exc:
         raise InputError(str(path), f"not a readable slipdamp record ({exc})") from None
     if n < min_samples:
