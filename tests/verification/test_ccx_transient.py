@@ -137,6 +137,84 @@ def test_transient_deck_content():
     assert "*DAMPING,ALPHA=3,BETA=1E-07" in b
 
 
+ROUGH = ['contact.normal_law="rough"', "contact.rms_roughness_um=1",
+         "contact.asperity_density_per_mm2=1000", "contact.asperity_radius_um=40"]
+EXPONENTIAL = ['contact.normal_law="exponential"', "contact.clearance_um=1",
+               "contact.pressure_at_contact_mpa=0.01"]
+
+
+def test_deck_exports_gaps_the_exponential_law_and_layer_damping():
+    """A uniform gap becomes *CLEARANCE (the value in m), the exponential law ccx's and
+    ABAQUS's PRESSURE-OVERCLOSURE=EXPONENTIAL (c0, p0), equal per-layer Rayleigh
+    coefficients plus the global ones one model-wide *DAMPING; the bonded deck ties only
+    the pairs without a gap (slipdamp's limits).  What ccx cannot express is refused,
+    naming the key: a gap that varies over the interface (a profile, a table, or two
+    entries with different gaps), the rough law, layers with different coefficients
+    (a frequency step, which has no damping, gets a comment instead)."""
+    base = [*SHORT, DEBOND, *EXPONENTIAL, "debond.0.gap_mm=0.05",
+            "solver.rayleigh_alpha_per_s=2", "material.rayleigh_alpha_per_s=[10.0,10.0]",
+            "material.rayleigh_beta_s=[1e-7,1e-7]"]
+    cfg = case_config("pristine", base)
+    model = build_model(cfg)
+    b = deck_blocks(inp_text(cfg, model, step="transient", interface="contact",
+                             duration_s=1e-3))
+    assert b["*SURFACEBEHAVIOR,PRESSURE-OVERCLOSURE=EXPONENTIAL"] == ["1e-06, 10000"]
+    assert "*SURFACEBEHAVIOR,PRESSURE-OVERCLOSURE=LINEAR" not in b
+    assert "*CLEARANCE,MASTER=IFACE1_MASTER,SLAVE=IFACE1_SLAVE,VALUE=5E-05" in b
+    assert "*DAMPING,ALPHA=12,BETA=1E-07" in b
+    # the bonded deck: two entries on interface 1, the second (x 80-100 mm) without a gap
+    two = [*SHORT, "debond=[{interface=1, x_mm=[30,80], y_mm=[0,30], gap_mm=0.05}, "
+                   "{interface=1, x_mm=[80,100], y_mm=[0,30]}]"]
+    cfg2 = case_config("pristine", two)
+    model2 = build_model(cfg2)
+    closed = int(np.sum(model2.pairs.gap == 0))
+    assert 0 < closed < model2.pairs.n_pairs
+    eq = deck_blocks(inp_text(cfg2, model2, step="frequency", interface="bonded"))["*EQUATION"]
+    assert len(eq) == 2 * 3 * closed
+    tied = {int(ln.split(",")[0]) - 1 for ln in eq[1::2]}
+    assert tied == set(model2.pairs.upper[model2.pairs.gap == 0].tolist())
+    refused = (
+        (two, "debond.1.gap_mm"),
+        ([*SHORT, DEBOND, "debond.0.gap_mm=[0.01,0.02]"], "debond.0.gap_mm"),
+        ([*SHORT, DEBOND, "debond.0.gap_table=[[30,0,0.01],[80,0,0.02],[30,30,0.01]]"],
+         "debond.0.gap_table"),
+        ([*SHORT, DEBOND, *ROUGH], "contact.normal_law"),
+        ([*SHORT, DEBOND, "material.rayleigh_beta_s=[1e-7,2e-7]"], "material.rayleigh_beta_s"),
+    )
+    for keys, where in refused:
+        c = case_config("pristine", keys)
+        with pytest.raises(InputError, match=rf"^{where}: "):
+            inp_text(c, build_model(c), step="transient", interface="contact", duration_s=1e-3)
+    layered = case_config("pristine", [*SHORT, "material.rayleigh_alpha_per_s=[10.0,30.0]"])
+    text = inp_text(layered, build_model(layered))
+    assert "\n*DAMPING" not in text and "per-layer Rayleigh damping left out" in text
+
+
+@pytest.mark.slow
+@pytest.mark.ccx
+@requires_ccx
+def test_ccx_reads_the_clearance_and_the_exponential_law(tmp_path):
+    """ccx runs the contact deck with the exponential law and a 0.2-mm *CLEARANCE, and
+    gives the open deck's load-point history to the last digit: the clearance keeps
+    the surfaces apart under a 2-kN load that presses them together without it (then
+    ccx's contact does not converge on this coarse mesh: no such run here)."""
+    keys = ["geometry.length_mm=100", "mesh.nx=10", "mesh.ny=2",
+            "excitation.point_mm=[100,30,6]", DEBOND, "contact.penalty_scale=0.1",
+            "excitation.amplitude_n=2000", *SWEEP, *EXPONENTIAL, "debond.0.gap_mm=0.2"]
+    cfg = case_config("pristine", keys)
+    model = build_model(cfg)
+    u = {}
+    for interface in ("open", "contact"):
+        deck = write_inp(cfg, model, tmp_path / f"{interface}.inp", step="transient",
+                         interface=interface, duration_s=4e-4, dt_s=CCX_DT)
+        if interface == "contact":
+            assert "*CLEARANCE" in deck.read_text() and "EXPONENTIAL" in deck.read_text()
+        _, _, v = read_node_print(run_ccx(deck, threads=1), nset="LOAD")
+        u[interface] = v[:, 0, 2]
+    assert u["open"].size == 20 and np.abs(u["open"]).max() > 1e-3
+    np.testing.assert_array_equal(u["contact"], u["open"])
+
+
 def test_interface_faces_of_every_named_debond():
     for case, faces in (("transverse-20", 72), ("longitudinal-20", 120), ("size-20", 144)):
         model = build_model(case_config(case))
@@ -203,6 +281,11 @@ def test_export_inp_cli(tmp_path, capsys):
             ],
             "contact.mu_static",
         ),
+        (["--step", "transient", *(a for k in ROUGH for a in ("--set", k))],
+         "contact.normal_law"),
+        (["--step", "transient", "--set", "debond.0.gap_mm=[0.01,0.02]"], "debond.0.gap_mm"),
+        (["--step", "transient", "--set", "material.rayleigh_alpha_per_s=[10.0,30.0]"],
+         "material.rayleigh_alpha_per_s"),
     ):
         bad = tmp_path / "bad.inp"
         assert main(["export-inp", "--case", "transverse-20", *args, "--out", str(bad)]) == 2

@@ -24,10 +24,12 @@ The deck is in SI units (m, kg, s, N, Pa) and contains
   - ``"open"``: nothing more, the debonded surfaces are free (the open limit
     of :func:`slipdamp.modes.solve_modes`);
   - ``"bonded"``: an ``*EQUATION`` per pair and dof, u_upper - u_lower = 0 (the
-    stuck limit, which equals the pristine beam);
+    stuck limit, which equals the pristine beam), for every pair without an
+    initial gap (a pair held open by its gap is free in slipdamp's limits too);
   - ``"contact"``: ``*SURFACE INTERACTION IFACEi`` and ``*CONTACT PAIR,
     TYPE=SURFACE TO SURFACE`` (ccx's face-to-face penalty contact) with the
-    parameters of :func:`contact_mapping`.  Why face-to-face: ccx's
+    parameters of :func:`contact_mapping` (the linear or exponential normal law,
+    and ``*CLEARANCE`` for an initial gap).  Why face-to-face: ccx's
     node-to-face contact stalls within the first increments on our interface,
     where every slave node projects onto a corner shared by several master
     faces (docs/interop.md);
@@ -41,7 +43,8 @@ The deck is in SI units (m, kg, s, N, Pa) and contains
   (cos theta, sin theta, 0) (local axis 1, the fibre) and b = (-sin theta,
   cos theta, 0) (in the local 1-2 plane), named by the layer's ``*SOLID
   SECTION, ..., ORIENTATION=PLYk`` (:func:`material_lines`); the model's
-  Rayleigh damping (ccx's model-wide ``*DAMPING, ALPHA=, BETA=``);
+  Rayleigh damping, global plus per layer, as ccx's model-wide ``*DAMPING,
+  ALPHA=, BETA=`` (:func:`damping_lines`: equal layers only);
   ``*BOUNDARY``: CLAMP, dofs 1 to 3;
 * one step:
 
@@ -80,12 +83,14 @@ from pathlib import Path
 import numpy as np
 
 from ..config.schema import Config
+from ..contact.normal import EXPONENTIAL, KIND_NAMES, LINEAR
 from ..contact.parameters import contact_parameters
 from ..errors import InputError
 from ..excitation.signals import KIND_CODES, Excitation, excitation_from_config, force
 from ..io import write_text
 from ..model import Model
 from ..model.orthotropic import cos_sin_deg
+from ..solver.damping import layer_rayleigh, model_layers
 
 #: material name used in the deck
 MATERIAL_NAME = "BEAM"
@@ -236,6 +241,12 @@ class ContactMapping:
       lumps it at the nodes with their tributary areas: the same for a
       uniform pressure);
     * ``mu``: the friction coefficient (ccx: one constant value);
+    * ``normal_law`` and its parameters: the exponential law is ccx's and ABAQUS's
+      PRESSURE-OVERCLOSURE=EXPONENTIAL (c0, p0), without slipdamp's linear
+      continuation beyond k_max; the rough law has no pressure-overclosure form
+      there and is refused;
+    * ``gap_m``: the initial gap of every pair of the interface, ``*CLEARANCE``
+      (one value per contact pair: a gap that varies over the interface is refused);
     * ``stick_slope_pa_per_m``: *FRICTION lambda, ccx's constant stick slope
       (shear stress per unit relative tangential displacement).  Ours is
       eps_T = min(mu p_N / gamma_crit, eps_T_max); lambda = eps_T_max, which
@@ -250,6 +261,16 @@ class ContactMapping:
     stick_slope_pa_per_m: float
     elastic_slip_m: float
     cap_pressure_pa: float
+    #: the normal law: "linear" (slope_pa_per_m) or "exponential" (below)
+    normal_law: str = "linear"
+    #: exponential law: clearance c0 (m) at which the pressure vanishes, pressure p0 (Pa) at
+    #: zero clearance, and the tangent k_max (Pa/m) beyond which slipdamp continues it
+    #: linearly (the deck's law has no such cap)
+    clearance_m: float = 0.0
+    pressure_pa: float = 0.0
+    k_max_pa_per_m: float = 0.0
+    #: the interface's initial gap g_0 (m), one value for all its pairs (*CLEARANCE)
+    gap_m: float = 0.0
 
 
 def interface_faces(model: Model) -> list[InterfaceFaces]:
@@ -290,9 +311,10 @@ def interface_faces(model: Model) -> list[InterfaceFaces]:
 def contact_mapping(cfg: Config, model: Model) -> list[ContactMapping]:
     """ccx contact parameters of each interface with pairs (see :class:`ContactMapping`).
 
-    Raises InputError for what ccx's friction cannot express: a velocity-
+    Raises InputError for what ccx's contact cannot express: a velocity-
     dependent coefficient (contact.mu_static != contact.mu_dynamic with
-    contact.decay_s_per_m > 0) and a clamping pressure.
+    contact.decay_s_per_m > 0), a clamping pressure, the rough normal law and
+    an initial gap that varies over an interface (naming the [[debond]] entry).
     """
     c = cfg.contact
     if c.mu_s != c.mu_d and c.decay_s_per_m > 0:
@@ -302,6 +324,14 @@ def contact_mapping(cfg: Config, model: Model) -> list[ContactMapping]:
     if c.clamping_pressure_mpa > 0:
         raise InputError("contact.clamping_pressure_mpa", "not exported to the deck; set it to 0")
     cp = contact_parameters(cfg, model)
+    law = cp.normal_law
+    if law.kind not in (LINEAR, EXPONENTIAL):
+        raise InputError(
+            "contact.normal_law",
+            f"{KIND_NAMES[law.kind]!r} has no pressure-overclosure form in ccx or ABAQUS; "
+            'export "linear" or "exponential"',
+        )
+    exponential = law.kind == EXPONENTIAL
     pairs = model.pairs
     mu = c.mu_d if c.decay_s_per_m > 0 else c.mu_s
     out = []
@@ -319,9 +349,39 @@ def contact_mapping(cfg: Config, model: Model) -> list[ContactMapping]:
                 stick_slope_pa_per_m=lam,
                 elastic_slip_m=cp.gamma_crit,
                 cap_pressure_pa=lam * cp.gamma_crit / mu if mu > 0 else math.inf,
+                normal_law=KIND_NAMES[law.kind],
+                clearance_m=law.length if exponential else 0.0,
+                pressure_pa=law.pressure if exponential else 0.0,
+                k_max_pa_per_m=law.k_max if exponential else 0.0,
+                gap_m=_uniform_gap(cfg, pairs.gap[sel], interface),
             )
         )
     return out
+
+
+#: gaps of one interface closer than this fraction of the largest are one gap (the
+#: interpolation of equal values may differ in the last bits)
+GAP_UNIFORMITY = 1e-9
+
+
+def _uniform_gap(cfg: Config, gap: np.ndarray, interface: int) -> float:
+    """The one initial gap (m) of an interface's pairs ``gap``; InputError naming the
+    [[debond]] entry whose gap makes it vary (ccx's *CLEARANCE has one value)."""
+    if gap.size == 0 or np.ptp(gap) <= GAP_UNIFORMITY * gap.max():
+        return float(gap.max()) if gap.size else 0.0
+    own = [(i, d) for i, d in enumerate(cfg.debond) if d.interface == interface]
+    varying = next(((i, d) for i, d in own if d.gap_table is not None
+                    or isinstance(d.gap_mm, list)), None)
+    if varying is None:  # entries of one interface with different uniform gaps
+        varying = next((i, d) for i, d in own if (d.gap_mm or 0.0) != (own[0][1].gap_mm or 0.0))
+    i, d = varying
+    key = f"debond.{i}.{'gap_table' if d.gap_table is not None else 'gap_mm'}"
+    raise InputError(
+        key,
+        f"interface {interface}: the gap varies over the interface ({gap.min():.4g} to "
+        f"{gap.max():.4g} m), and ccx's *CLEARANCE takes one value per contact pair; give "
+        "one uniform gap_mm per interface",
+    )
 
 
 def amplitude_table(
@@ -377,8 +437,13 @@ def _interface_lines(cfg: Config, model: Model, interface: str) -> list[str]:
         lines.append("** debonded surfaces are free (no contact): the 'open' limit")
     elif interface == "bonded":
         lines.append("** each pair tied, u_upper = u_lower: the 'stuck' (bonded) limit")
-        lines.append("*EQUATION")
-        lower, upper = (model.pairs.lower + 1).tolist(), (model.pairs.upper + 1).tolist()
+        at_rest = model.pairs.gap <= 0.0
+        if not np.all(at_rest):
+            lines.append(f"** {int(np.sum(~at_rest))} pairs held open by their initial gap "
+                         "are left free, as in slipdamp's limits")
+        lower = (model.pairs.lower[at_rest] + 1).tolist()
+        upper = (model.pairs.upper[at_rest] + 1).tolist()
+        lines += ["*EQUATION"] if lower else []
         for a, b in zip(lower, upper, strict=True):
             for dof in (1, 2, 3):
                 lines += ["2", f"{b}, {dof}, 1., {a}, {dof}, -1."]
@@ -392,16 +457,55 @@ def _interface_lines(cfg: Config, model: Model, interface: str) -> list[str]:
                 f"{m.cap_pressure_pa:.4g} Pa",
                 f"** (elastic slip {m.elastic_slip_m:.4g} m)",
                 f"*SURFACE INTERACTION, NAME={name}",
-                "*SURFACE BEHAVIOR, PRESSURE-OVERCLOSURE=LINEAR",
-                f"{m.slope_pa_per_m:.10g}",
             ]
+            if m.normal_law == "exponential":
+                lines += [
+                    f"** exponential law; slipdamp continues it linearly beyond the tangent "
+                    f"{m.k_max_pa_per_m:.6g} Pa/m, the deck's law has no cap",
+                    "*SURFACE BEHAVIOR, PRESSURE-OVERCLOSURE=EXPONENTIAL",
+                    f"{m.clearance_m:.10g}, {m.pressure_pa:.10g}",
+                ]
+            else:
+                lines += ["*SURFACE BEHAVIOR, PRESSURE-OVERCLOSURE=LINEAR",
+                          f"{m.slope_pa_per_m:.10g}"]
             if m.mu > 0:  # ccx requires mu > 0: frictionless contact has no *FRICTION
                 lines += ["*FRICTION", f"{m.mu:.10g}, {m.stick_slope_pa_per_m:.10g}"]
             lines += [
                 f"*CONTACT PAIR, INTERACTION={name}, TYPE=SURFACE TO SURFACE",
                 f"{name}_SLAVE, {name}_MASTER",
             ]
+            if m.gap_m > 0:  # the initial gap of every pair, opening positive
+                lines.append(f"*CLEARANCE, MASTER={name}_MASTER, SLAVE={name}_SLAVE, "
+                             f"VALUE={m.gap_m:.10g}")
     return lines
+
+
+def damping_lines(cfg: Config, model: Model, step: str = "transient") -> list[str]:
+    """``*DAMPING, ALPHA=a, BETA=b``: the Rayleigh damping of every layer, global plus
+    per-layer (solver/damping.py), one model-wide card; none without damping.
+
+    ccx applies ``*DAMPING`` to the whole model wherever it stands (inside a
+    ``*MATERIAL`` too), so for a transient ``step`` layers whose coefficients differ
+    are refused (InputError naming ``material.rayleigh_alpha_per_s`` or
+    ``material.rayleigh_beta_s``); a frequency step, which has no damping, gets a
+    comment instead.
+    """
+    lr = layer_rayleigh(cfg, model_layers(model))
+    for key, uniform in (("rayleigh_alpha_per_s", lr.uniform_alpha),
+                         ("rayleigh_beta_s", lr.uniform_beta)):
+        if not uniform and step == "frequency":
+            return ["** per-layer Rayleigh damping left out: ccx's *DAMPING is model-wide, "
+                    "and a *FREQUENCY step has no damping"]
+        if not uniform:
+            raise InputError(
+                f"material.{key}",
+                "layers with different Rayleigh coefficients: ccx's *DAMPING is model-wide "
+                "(one alpha and beta for every layer); give equal values or use solver."
+                f"{key}",
+            )
+    if not lr.any:
+        return []
+    return [f"*DAMPING, ALPHA={lr.alpha[0]:.10g}, BETA={lr.beta[0]:.10g}"]
 
 
 def _amplitude_lines(t: np.ndarray, s: np.ndarray) -> list[str]:
@@ -488,11 +592,7 @@ def inp_text(
     lines += mesh_lines(model) + node_set_lines(model)
     lines += _interface_lines(cfg, model, interface)
     lines += material_lines(model)
-    s = cfg.solver
-    if s.rayleigh_alpha_per_s > 0 or s.rayleigh_beta_s > 0:
-        lines.append(
-            f"*DAMPING, ALPHA={s.rayleigh_alpha_per_s:.10g}, BETA={s.rayleigh_beta_s:.10g}"
-        )
+    lines += damping_lines(cfg, model, step)
     lines += ["*BOUNDARY", "CLAMP, 1, 3"]
     if step == "frequency":
         lines += ["*STEP", "*FREQUENCY", f"{cfg.modes.count}"]
