@@ -25,6 +25,7 @@ from slipdamp.analysis.ema import (
     NO_POLE,
     NOT_POSITIVE,
     POLE_TAKEN,
+    conditioned_order,
     fit_bands,
     identify_modes,
 )
@@ -79,13 +80,41 @@ def test_three_modes_one_percent_noise():
 
 
 def test_a_band_around_each_target():
-    """one_band=False: measured f 3.3e-4, zeta 2.1e-2, r 1.1e-2 (worse than one band)."""
+    """one_band=False: measured f 4.5e-5, zeta 3.6e-3, r 2.1e-3 (worse than one band).
+
+    Each +/- 20 % band is fitted at model order 4, the highest whose LSCF basis is
+    independent over a third of the grid (conditioned_order); at the default 30 the
+    poles followed the round-off of the library's inverse of that basis' Gram matrix.
+    """
     bands = fit_bands(FREQ, receptance(FREQ), TARGETS, one_band=False)
     edges = [e for b in bands for e in b.band_hz]
     assert edges == pytest.approx([e * t for t in TARGETS.values() for e in (0.8, 1.2)], abs=0.07)
     err = np.abs(errors([b.modes[0] for b in bands]))
     assert np.all(err[:, 0] < 1e-3), err
     assert np.all(err[:, 1:] < 5e-2), err
+    assert all(b.modes[0].model_order <= 8 for b in bands)
+
+
+def test_identification_does_not_follow_round_off():
+    """A relative perturbation of H by 1e-13 (round-off of a different BLAS) moves nothing
+    visible: measured <= 1e-4 of zeta (at order 30 in a +/- 20 % band it moved B3's damping
+    error between 1.5 % and 46 %)."""
+    H = receptance(FREQ)
+    for one_band in (True, False):
+        ref = errors(identify_modes(FREQ, H, TARGETS, one_band=one_band))
+        for seed in (1, 2):
+            got = errors(identify_modes(FREQ, noisy(H, 1e-13, seed), TARGETS, one_band=one_band))
+            np.testing.assert_allclose(got, ref, atol=1e-3)
+
+
+def test_conditioned_order_of_narrow_and_wide_bands():
+    """The Gram matrix of z^k over a band [lo, hi] of an rfft grid 0..hi: a third of the
+    grid (+/- 20 % around one target) allows order 4 (condition 5.4e8; 9e10 at 5); the
+    default band from 0.04 of its top keeps order 30 (condition < 100)."""
+    df = 0.0625
+    assert conditioned_order(int(752 / df), int(1128 / df), 30) == 4
+    assert conditioned_order(int(42.4375 / df), int(1128 / df), 30) == 30
+    assert conditioned_order(int(752 / df), int(1128 / df), 3) == 3
 
 
 def test_reconstruction_is_the_stated_modal_model():

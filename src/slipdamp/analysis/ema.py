@@ -9,7 +9,10 @@ H (m/N) is fitted by the modal model::
 
 * poles lambda_n: the least-squares complex-frequency (LSCF) estimator of
   ``sdypy.EMA.Model.get_poles("lscf")`` at the polynomial orders 2, 4, ...,
-  2 ``order``; the pole of each target is the stable pole (frequency within
+  2 p, p = ``order`` or, in a narrow band, the highest order whose polynomial
+  basis is numerically independent over the band (:func:`conditioned_order`:
+  4 for +/- 20 % around one target; the wide default band keeps 30); the
+  pole of each target is the stable pole (frequency within
   ``FREQ_STABILITY`` and damping within ``DAMPING_STABILITY`` of a pole of the
   next lower order, damping > 0) that ``Model.select_closest_poles`` finds
   nearest the target, then nearest that pole (``SELECT_PASSES``);
@@ -64,6 +67,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg as sla
 
 from ..errors import InputError
 
@@ -78,6 +82,11 @@ BAND_FRACTION = 0.2
 #: sweep distortion in computational poles, which the stability criterion separates
 #: from the physical ones
 MODEL_ORDER = 30
+#: largest condition number of the Gram matrix of LSCF's polynomial basis over a band up to
+#: which the band's model order goes (see :func:`conditioned_order`): the library inverts
+#: that matrix explicitly, and past ~1e10 its poles follow the round-off (a perturbation of
+#: H by 1e-13 moved a single mode's damping by 1.5-46 % at order 30 in a +/- 20 % band)
+GRAM_COND_MAX = 1e9
 #: a pole farther than this from its target (relative) is not reported; the same
 #: tolerance as the FRF peak labels (AnalysisOptions.peak_rel_tol)
 REL_TOL = 0.1
@@ -239,6 +248,36 @@ def _chosen_pole(model, k: int) -> tuple[int, int, complex]:
             best = (float(err[j]), o, j)
     _, o, j = best
     return o, j, complex(model.all_poles[o][j])
+
+
+def conditioned_order(i_lo: int, i_last: int, order: int) -> int:
+    """The highest model order <= ``order`` whose LSCF basis is independent over the band.
+
+    sdypy-EMA's LSCF fits the band's grid points i_lo..i_last + 1 of an rfft grid
+    of nf = 2 (i_last + 1) points (the last one its Nyquist point) with the
+    polynomial basis z^k, z = exp(i 2 pi m / nf), k = 0..2 p at model order p,
+    and inverts its Gram matrix explicitly: the Toeplitz matrix of
+
+        r_k = sum_m c_m cos(2 pi k m / nf),   m = i_lo..nf / 2,   c = 2 (1 at nf / 2).
+
+    A band covering the fraction 1 - i_lo / (i_last + 1) of the grid makes this
+    a concentration matrix whose eigenvalues fall off past about that fraction
+    of 2 p: at +/- 20 % around one target (a third) its condition number is
+    5e8 at p = 4 and 2e16 at p = 8, while a band from 0.04 of its top stays
+    below 3 at p = 8.  Returns the largest p <= ``order`` with a condition
+    number <= GRAM_COND_MAX (at least 1).
+    """
+    nf = 2 * (i_last + 1)
+    m = np.arange(i_lo, nf // 2 + 1)
+    c = np.where(m == nf // 2, 1.0, 2.0)
+    k = np.arange(2 * order + 1)
+    r = np.cos(2 * np.pi * np.outer(k, m) / nf) @ c
+    best = 1
+    for p in range(1, order + 1):
+        if np.linalg.cond(sla.toeplitz(r[: 2 * p + 1])) > GRAM_COND_MAX:
+            break
+        best = p
+    return best
 
 
 def _mode_term(a: complex, pole: complex, omega: np.ndarray) -> np.ndarray:
@@ -443,7 +482,8 @@ def fit_bands(
             raise InputError("H", f"non-finite values in the band [{lo:.6g}, {hi:.6g}] Hz")
         H0[~np.isfinite(H0)] = 0.0  # the point past the band, which the library drops
         band_targets = {k: targets[k] for k in labels}
-        out.append(_fit_band(freq0, H0, i_lo, i_last, band_targets, order, rel_tol, point_frf))
+        p = conditioned_order(i_lo, i_last, order)
+        out.append(_fit_band(freq0, H0, i_lo, i_last, band_targets, p, rel_tol, point_frf))
     return out
 
 
