@@ -28,6 +28,8 @@ from slipdamp.analysis.ema import (
     conditioned_order,
     fit_bands,
     identify_modes,
+    identify_record,
+    window_decay_rate,
 )
 from slipdamp.analysis.frf import frf
 from slipdamp.errors import InputError
@@ -227,6 +229,35 @@ def test_sweep_frf_hann_window_biases_damping(sweep_record):
     err = errors(modes, zeta=zeta)
     assert np.all(np.abs(err[:, 0]) < 1e-3), err
     assert err[0, 1] < -0.2 and err[2, 1] > 0.05, err
+
+
+def test_sweep_frf_exponential_window_corrected(sweep_record):
+    """The window e^(-2 t / T) raises every decay rate by 2 / T = 1 /s (+0.29 % of damping
+    at 54 Hz), which identify_record adds back.  Measured: f within 2.7e-4, zeta errors
+    0.03 %, -0.39 %, 0.33 % (uncorrected +15 %, +4.3 %, +2.0 %)."""
+    x, F, fs, zeta, band = sweep_record
+    modes = identify_record(x, F, fs, TARGETS, band_hz=band, window="exponential:2")
+    assert all(m.window_decay_per_s == pytest.approx(1.0) for m in modes)
+    err = errors(modes, zeta=zeta)
+    assert np.all(np.abs(err[:, 0]) < 5e-4), err
+    assert np.all(np.abs(err[:, 1]) < 5e-3), err
+    freq, H = frf(x, F, fs, window="exponential:2", nfft=8 * x.size)
+    raw = identify_modes(freq, H, TARGETS, band_hz=band)
+    for m, r in zip(modes, raw, strict=True):  # the pole moved by 1/tau, nothing else
+        assert m.pole == pytest.approx(r.pole + 1.0, rel=1e-12)
+        assert m.modal_constant == r.modal_constant
+    with pytest.raises(InputError) as e:
+        identify_record(x, F, fs, TARGETS, band_hz=band, window="hann")
+    assert e.value.where == "window"
+
+
+@pytest.mark.parametrize(
+    "window, rate", [("exponential:2", 4.0), ("exponential:0.5", 1.0), ("boxcar", 0.0),
+                     ("hann", None), (np.ones(4), None)]
+)
+def test_window_decay_rate(window, rate):
+    """1/tau of e^(-R k / n) over a 0.5-s segment is R / 0.5 s; a Hann window has none."""
+    assert window_decay_rate(window, 0.5) == rate
 
 
 # ---- bad input ----

@@ -61,6 +61,7 @@ The library draws a tqdm progress bar on stderr in its pole selection;
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import io
 import math
 from collections.abc import Mapping
@@ -116,6 +117,11 @@ FIT_WINDOW_FRACTION = 0.05
 #: relative tolerance of the check that the frequency grid is uniform
 GRID_RTOL = 1e-6
 
+#: the window of the FRF the identification of a record reads (:func:`identify_record`):
+#: e^(-R t / T) with R = 2, which the correction below removes exactly; the record's
+#: tail then weighs e^-2 = 0.14 of its start, so the response cut off at T leaks little
+EMA_WINDOW = "exponential:2"
+
 IDENTIFIED = "identified"
 NO_POLE = "no stable pole within rel_tol"
 POLE_TAKEN = "pole taken by a nearer target"
@@ -140,6 +146,8 @@ class IdentifiedMode:
     fit_error: float  #: ||H - H_fit|| / ||H|| over f_n (1 -/+ FIT_WINDOW_FRACTION)
     band_hz: tuple[float, float]  #: the band fitted
     status: str  #: IDENTIFIED, NO_POLE, POLE_TAKEN, NOT_DOMINANT or NOT_POSITIVE
+    #: 1/tau (1/s) of the FRF's exponential window, added back to Re(lambda) (0: none)
+    window_decay_per_s: float = 0.0
 
     @property
     def found(self) -> bool:
@@ -161,6 +169,7 @@ class IdentifiedMode:
             "fit_error": num(self.fit_error),
             "band_hz": [float(self.band_hz[0]), float(self.band_hz[1])],
             "status": self.status,
+            "window_decay_per_s": float(self.window_decay_per_s),
         }
 
 
@@ -497,15 +506,108 @@ def identify_modes(
     rel_tol: float = REL_TOL,
     one_band: bool = ONE_BAND,
     point_frf: bool = True,
+    window_decay_per_s: float = 0.0,
 ) -> list[IdentifiedMode]:
     """Natural frequency and damping ratio of each target's mode, in the order of ``targets_hz``.
 
-    The arguments are those of :func:`fit_bands`.  A target without an
-    accepted pole is returned with NaN values (``found`` False, ``status``
-    saying why).
+    The arguments are those of :func:`fit_bands`, and ``window_decay_per_s``
+    (1/s): the decay rate 1/tau of an exponential window w(t) = e^(-t / tau)
+    that H was estimated with (:func:`window_decay_rate`).  Such a window
+    multiplies every mode's impulse response e^(lambda t) by e^(-t / tau), so
+    the fitted pole is lambda - 1/tau; the reported pole is the fitted one
+    plus 1/tau (f_n, zeta_n and r_n from it; the modal constant is unchanged,
+    as w(0) = 1):
+
+        lambda_n = lambda_fit + 1 / tau                          [rad/s]
+
+    A target without an accepted pole is returned with NaN values (``found``
+    False, ``status`` saying why).
     """
+    rate = float(window_decay_per_s)
+    if not (math.isfinite(rate) and rate >= 0):
+        raise InputError("window_decay_per_s", f"must be finite and >= 0, got {window_decay_per_s}")
     bands = fit_bands(
         frequency_hz, H, targets_hz, band_hz, band_fraction, order, rel_tol, one_band, point_frf
     )
-    modes = {m.label: m for b in bands for m in b.modes}
+    modes = {m.label: _without_window(m, rate) for b in bands for m in b.modes}
     return [modes[str(k)] for k in targets_hz]
+
+
+def _without_window(m: IdentifiedMode, rate: float) -> IdentifiedMode:
+    """``m`` with its pole moved by the window's decay rate (identify_modes)."""
+    if rate == 0.0 or not m.found:
+        return dataclasses.replace(m, window_decay_per_s=rate)
+    pole = m.pole + rate
+    fn = abs(pole) / (2 * np.pi)
+    return dataclasses.replace(
+        m,
+        frequency_hz=fn,
+        damping_ratio=-pole.real / abs(pole),
+        target_offset=fn / m.target_hz - 1,
+        pole=pole,
+        residue_per_kg=float((2j * pole.imag * m.modal_constant).real),
+        window_decay_per_s=rate,
+    )
+
+
+def window_decay_rate(window, segment_s: float) -> float | None:
+    """1/tau (1/s) of an FRF window over a segment of ``segment_s`` seconds.
+
+    ``"exponential:R"`` (spectra.window_array: e^(-R k / n) over the n samples of
+    the segment, so tau = segment_s / R): R / segment_s; a rectangular window
+    (``"boxcar"``, ``"rectangular"``, ``"ones"``): 0; any other window: None, its
+    effect on a decay is not a constant rate (a Hann window rises over the first
+    half of the record and falls over the second, and biases a mode by where
+    in the record it rings: docs/analysis.md).
+    """
+    if not segment_s > 0:
+        raise InputError("segment_s", f"must be positive, got {segment_s}")
+    if isinstance(window, str):
+        if window.startswith("exponential:"):
+            ratio = float(window.split(":", 1)[1])
+            if not ratio > 0:
+                raise InputError("window", f"exponential ratio must be > 0, got {window!r}")
+            return ratio / segment_s
+        if window in ("boxcar", "rectangular", "ones"):
+            return 0.0
+    return None
+
+
+def identify_record(
+    x: np.ndarray,
+    force: np.ndarray,
+    sample_rate: float,
+    targets_hz: Mapping[str, float],
+    band_hz: tuple[float, float] | None = None,
+    estimator: str = "H1",
+    decimation: int = 1,
+    n_datasets: int = 1,
+    nfft_factor: int = 8,
+    window=EMA_WINDOW,
+) -> list[IdentifiedMode]:
+    """The modes of a record's point FRF, without the window's damping.
+
+    ``x`` (m) and ``force`` (N) sampled at ``sample_rate`` (Hz); the FRF is
+    estimated as analysis/frf.py ``frf`` does (``estimator``, decimation by
+    ``decimation`` into ``n_datasets`` datasets, zero padding by
+    ``nfft_factor``) with ``window``, which must have a constant decay rate
+    (:func:`window_decay_rate`: exponential or rectangular); that rate is
+    added back to the poles (:func:`identify_modes`).  The exponential window
+    commutes with the convolution of the force with the impulse response
+    (e^(-t/tau) = e^(-(t-s)/tau) e^(-s/tau)), so the windowed X / F is the
+    receptance of the same modes with every decay rate raised by 1/tau, exactly.
+    """
+    from .frf import frf
+
+    fs_out = sample_rate / decimation
+    n_ds = min(n_datasets, decimation)
+    n_out = len(range(0, len(x), decimation)) - (1 if n_ds > 1 else 0)
+    rate = window_decay_rate(window, n_out / fs_out)
+    if rate is None:
+        raise InputError(
+            "window", f"{window!r} has no constant decay rate: use exponential:R or boxcar"
+        )
+    freq, H = frf(x, force, sample_rate, estimator=estimator, window=window,
+                  nfft=nfft_factor * n_out, fs_out=fs_out if decimation > 1 else None,
+                  n_datasets=n_ds)
+    return identify_modes(freq, H, targets_hz, band_hz=band_hz, window_decay_per_s=rate)

@@ -39,7 +39,7 @@ from ..errors import InputError
 from ..excitation import excitation_from_config, force_history
 from ..record.results import Record
 from .dissipation import afdp
-from .ema import identify_modes
+from .ema import EMA_WINDOW, identify_record, window_decay_rate
 from .energy import eta_n, nse, se_rms_band
 from .frf import frf
 from .harmonics import HarmonicDissipation, harmonic_dissipation
@@ -504,8 +504,10 @@ def analyze_record(
     tracked = order_stage(rec, o)
     identified = []
     if freq.size and labelled:
-        identified = [m.as_dict() for m in identify_modes(freq, H, labelled,
-                                                          band_hz=frf_info.band_hz)]
+        identified = [m.as_dict() for m in identify_record(
+            rec.displacement, rec.force, rec.sample_rate, labelled, frf_info.band_hz,
+            o.estimator, o.decimation, o.n_datasets, o.nfft_factor,
+            o.window if window_decay_rate(o.window, 1.0) is not None else EMA_WINDOW)]
     summary = AnalysisSummary(
         f1_hz=f1,
         f1_source=f1_source,
