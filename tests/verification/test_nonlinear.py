@@ -58,6 +58,7 @@ from slipdamp.nonlinear import (
     hbm_frf,
     qsma,
 )
+from slipdamp.nonlinear.qsma import qsma_with_work
 from slipdamp.nonlinear.stability import hill
 
 # the submodules (``slipdamp.nonlinear.epmc`` the attribute is the function)
@@ -547,21 +548,127 @@ def test_jenkins_epmc_matches_closed_form():
 
 def test_jenkins_qsma_matches_secant_closed_form():
     s = jenkins_system()
-    # x_s among the levels: it is a point of the load path, so the trapezoidal
-    # integral of the piecewise-linear virgin curve is exact (otherwise the interval
-    # holding the kink errs: 5e-2 of D at 1.001 x_s, 2e-4 at 1.26 x_s)
-    a = np.sort(np.r_[np.geomspace(0.2 * XS_J, 50 * XS_J, 12), XS_J])
+    # levels in stick, at the slip onset (x_s itself not among them: the work of each load
+    # step is the element's closed form, so the kink at x_s needs no load step of its own)
+    # and in macroslip
+    onset = XS_J * np.array([0.999, 1.0001, 1.001, 1.01, 1.1])
+    a = np.sort(np.r_[np.geomspace(0.2 * XS_J, 50 * XS_J, 12), onset])
     b = qsma(s, amplitudes=a)
     slip = a > XS_J
     # secant stiffness of the virgin curve: k + min(kt, fs / X); Masing's dissipation
-    # D = 4 fs (X - x_s), as for the harmonic loop.  Measured: 2.2e-16 and 4.0e-15.
+    # D = 4 fs (X - x_s), as for the harmonic loop.  Measured: omega 2.2e-16, D 4.2e-13
+    # (at 1.0001 x_s: D is 8 [W - X alpha / 2], a difference 1e-4 of W, so the round-off
+    # of W, ~1e-16 W, is ~1e-12 of D there)
     w2 = K_J + np.minimum(KT_J, FS_J / a)
     D = np.where(slip, 4.0 * FS_J * (a - XS_J), 0.0)
     np.testing.assert_allclose(b.omega, np.sqrt(w2), rtol=1e-12)
-    np.testing.assert_allclose(b.dissipation[slip], D[slip], rtol=1e-12)
-    assert np.abs(b.dissipation[~slip]).max() < 1e-15
+    np.testing.assert_allclose(b.dissipation[slip], D[slip], rtol=1e-11)
     np.testing.assert_allclose(b.zeta[slip], D[slip] / (2 * np.pi * w2[slip] * a[slip] ** 2),
-                               rtol=1e-12)
+                               rtol=1e-11)
+    # before the slider slips: no dissipation, exactly
+    assert np.all(b.dissipation[~slip] == 0.0) and np.all(b.zeta[~slip] == 0.0)
+
+
+def test_qsma_exact_at_any_number_of_load_steps():
+    """One load step per level, the slip onset inside a step: still the closed form
+    (the trapezoidal rule on alpha(q) with 4 sub-steps was 1.8 % low near the onset)."""
+    a = XS_J * np.array([0.5, 1.05, 1.3, 3.0, 20.0])
+    b = qsma(jenkins_system(), amplitudes=a, substeps=1)
+    D = np.where(a > XS_J, 4.0 * FS_J * (a - XS_J), 0.0)
+    np.testing.assert_allclose(b.dissipation, D, rtol=1e-12, atol=0.0)  # measured 1.3e-15
+
+
+# ---- microslip: Jenkins elements of different slip forces in parallel (an Iwan model)
+
+IWAN_KT = np.array([1.0, 0.6, 0.4])  # N/m
+IWAN_FS = np.array([0.02, 0.03, 0.06])  # N: slip at x_s = 0.02, 0.05, 0.15 m
+
+
+def iwan_system():
+    return System(np.eye(1), K_J * np.eye(1)).add(Jenkins(np.ones((3, 1)), IWAN_KT, IWAN_FS))
+
+
+def iwan_closed_forms(X):
+    """QSMA's secant and EPMC's one-harmonic (describing function) closed forms.
+
+    Each element i slips past x_i = fs_i / kt_i: secant force min(kt_i X, fs_i),
+    first-harmonic stiffness (kt_i / pi)(theta_i - sin(2 theta_i) / 2) with
+    theta_i = arccos(1 - 2 x_i / X), loop area 4 fs_i (X - x_i); Masing's loop of the
+    sum is the sum of the loops.  Returns (omega_qsma, omega_epmc, D).
+    """
+    X = np.asarray(X, float)[:, None]
+    xi = IWAN_FS / IWAN_KT
+    slip = X > xi
+    th = np.arccos(1.0 - 2.0 * xi / np.where(slip, X, xi))
+    k_df = np.where(slip, IWAN_KT / np.pi * (th - np.sin(2 * th) / 2), IWAN_KT).sum(axis=1)
+    f_sec = np.minimum(IWAN_KT * X, IWAN_FS).sum(axis=1)
+    D = np.where(slip, 4.0 * IWAN_FS * (X - xi), 0.0).sum(axis=1)
+    X = X[:, 0]
+    return np.sqrt(K_J + f_sec / X), np.sqrt(K_J + k_df), D
+
+
+#: stick, the first element's onset, microslip (one or two of three slipping), macroslip
+IWAN_LEVELS = np.array([0.005, 0.0199, 0.0201, 0.022, 0.03, 0.049, 0.051, 0.08, 0.14,
+                        0.16, 0.3, 1.0, 3.0])
+
+
+def test_iwan_qsma_matches_closed_form_through_microslip():
+    a = IWAN_LEVELS
+    b = qsma(iwan_system(), amplitudes=a)
+    w, _, D = iwan_closed_forms(a)
+    zeta = D / (2 * np.pi * w**2 * a**2)
+    # measured: omega 2.2e-16, D and zeta 1.4e-13 (largest just past an onset)
+    np.testing.assert_allclose(b.omega, w, rtol=1e-12)
+    slip = D > 0
+    np.testing.assert_allclose(b.dissipation[slip], D[slip], rtol=1e-11)
+    np.testing.assert_allclose(b.zeta[slip], zeta[slip], rtol=1e-11)
+    assert np.all(b.dissipation[~slip] == 0.0) and np.all(b.zeta[~slip] == 0.0)
+
+
+@pytest.mark.slow
+def test_iwan_epmc_matches_closed_form_through_microslip():
+    """EPMC with one harmonic against the describing function: within 0.1 % in frequency
+    and 0.5 % in damping over stick, microslip and macroslip (measured 1.1e-6, 1.8e-5:
+    the AFT's 512 samples per period place each stick-slip switch to 1/512 of it)."""
+    a = IWAN_LEVELS
+    b = epmc(iwan_system(), amplitudes=a, harmonics=[1], n_time=512)
+    assert b.converged.all()
+    _, w, D = iwan_closed_forms(a)
+    zeta = D / (2 * np.pi * w**2 * a**2)
+    np.testing.assert_allclose(b.omega, w, rtol=1e-3)
+    slip = D > 0
+    np.testing.assert_allclose(b.zeta[slip], zeta[slip], rtol=5e-3)
+    assert np.abs(b.zeta[~slip]).max() < 1e-12
+
+
+def test_contact_pair_qsma_is_the_jenkins_closed_form():
+    """A contact pair with its stick stiffness capped (k_T = eps_T,max) under a constant
+    normal load is a Jenkins element kt = A eps_T,max, fs = mu p_N A: QSMA through the
+    contact pair's adaptive work integration (masing.py) gives the closed form.
+
+    2 DOF, uncoupled: dof 0 tangential (k = 1), dof 1 normal (k = 1, pressed by 1 N
+    into eps_N = 50); the mode is dof 0 alone, so g_N stays at the static value."""
+    law = FrictionLaw(gamma=0.05, mu_static=0.4, mu_dynamic=0.4, decay=0.0)
+    Q = np.array([[0.0, 1.0], [1.0, 0.0], [0.0, 0.0]])
+    s = System(np.eye(2), np.diag([1.0, 1.0]), static_force=np.array([0.0, -1.0]))
+    s.add(ContactPairs(Q, area=1.0, eps_n=50.0, eps_t_max=2.0, law=law))
+    x0, _, _ = s.static_equilibrium()
+    p_n = -50.0 * x0[1]  # Pa (area 1): the normal force that balances the load and K
+    kt, fs = 2.0, 0.4 * p_n
+    assert kt < 0.4 * p_n / 0.05  # the cap acts: k_T = eps_T,max
+    xs = fs / kt
+    a = xs * np.array([0.3, 0.9, 1.001, 1.02, 1.5, 4.0, 30.0])
+    b, work = qsma_with_work(s, mode=0, amplitudes=a)
+    D = np.where(a > xs, 4.0 * fs * (a - xs), 0.0)
+    w2 = 1.0 + np.minimum(kt, fs / a)
+    # measured: omega 2.2e-16, D 3.3e-13; the estimated error of the work <= 1e-15 of
+    # it (every regime change located, the stick and slip pieces linear)
+    np.testing.assert_allclose(b.omega, np.sqrt(w2), rtol=1e-12)
+    slip = a > xs
+    np.testing.assert_allclose(b.dissipation[slip], D[slip], rtol=1e-9)
+    assert np.all(b.dissipation[~slip] == 0.0)
+    assert np.all(work.slipped == slip)
+    assert np.all(work.error <= 1e-9 * np.abs(work.work))
 
 
 def _multi_harmonic_jenkins():
