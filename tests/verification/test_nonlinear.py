@@ -575,7 +575,7 @@ def test_qsma_exact_at_any_number_of_load_steps():
     a = XS_J * np.array([0.5, 1.05, 1.3, 3.0, 20.0])
     b = qsma(jenkins_system(), amplitudes=a, substeps=1)
     D = np.where(a > XS_J, 4.0 * FS_J * (a - XS_J), 0.0)
-    np.testing.assert_allclose(b.dissipation, D, rtol=1e-12, atol=0.0)  # measured 1.3e-15
+    np.testing.assert_allclose(b.dissipation, D, rtol=1e-12, atol=0.0)  # measured 6.7e-16
 
 
 # ---- microslip: Jenkins elements of different slip forces in parallel (an Iwan model)
