@@ -13,7 +13,7 @@ point FRF (analysis.json `ema`) on an exponentially windowed FRF, e^(-2 t / T),
 and adds the window's decay rate 2 / T = 20 /s back to each pole.  Measured:
 B1 +0.08 %, B2 -0.25 %, B3 +1.4 %; without the correction the window's 20 /s
 is 0.65 % of damping at B1 (+37 %), and on the Hann-windowed FRF of the
-analysis the identification is off by -21 % to +40 % (docs/analysis.md).
+analysis the identification is off by -92 % (B1), +7.1 % (B2), +2.6 % (B3).
 """
 
 from __future__ import annotations
