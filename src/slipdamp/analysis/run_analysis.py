@@ -20,8 +20,10 @@ results typed (docs/analysis.md):
   amplitude (ring_down.py).  A free decay has no FRF: its FRF stage is empty;
 * :func:`order_stage`: a sweep's friction work in bands that follow the
   excitation's orders n f_exc(t) (order_tracking.py), beside the fixed bands;
-* the modal identification of the FRF an experimentalist would run (ema.py:
-  sdypy-ema's LSCF poles and LSFD residues at the labelled peaks).
+* the modal identification of the FRF an experimentalist would run (ema.py
+  ``identify_record``: sdypy-ema's LSCF poles and LSFD residues at the
+  labelled peaks, on an exponentially windowed FRF whose window damping is
+  added back to the poles; a Hann window's bias has no such correction).
 
 :class:`AnalysisSummary` is what analysis.json holds; :class:`AnalysisResult`
 adds the arrays the figures and analysis.h5 need.
