@@ -51,6 +51,8 @@ N_START = 8
 N_MAX = 256
 #: halvings that locate a change of regime inside a sub-step (to 2^-30 of it)
 BISECTIONS = 30
+#: the first increment, as a fraction of a sub-step, whose regime is the segment's start's
+START_FRACTION = 1e-6
 #: relative tolerance of an element's work in a step, of sum |f| |du| over its instances
 WORK_RTOL = 1e-6
 
@@ -114,27 +116,27 @@ def _trapezoid(e: Element, u_a, u_b, state_a, n: int):
     f_prev = step0.f
     work = np.zeros(e.count)
     scale = np.zeros(e.count)
-    regime_prev = None
+    # the regime at the segment's start: that of a first increment 1e-6 of a sub-step long
+    regime_prev = _regime(e, e.step(u_a + START_FRACTION * du, state_a), state_a)
     open_kink = np.ones(e.count, dtype=bool)
     for k in range(1, n + 1):
         step = e.step(u_a + k * du, st)
         trap = np.sum(0.5 * (f_prev + step.f) * du, axis=1)
         regime = _regime(e, step, st)
-        if regime_prev is not None:
-            kink = open_kink & np.any(regime != regime_prev, axis=1)
-            if np.any(kink):
-                lo, hi = np.full(e.count, k - 1.0), np.full(e.count, float(k))
-                for _ in range(BISECTIONS):
-                    mid = 0.5 * (lo + hi)
-                    trial = e.step(u_a + mid[:, None] * du, st)
-                    same = np.all(_regime(e, trial, st) == regime_prev, axis=1)
-                    lo, hi = np.where(same, mid, lo), np.where(same, hi, mid)
-                s_k = 0.5 * (lo + hi)
-                f_k = e.step(u_a + s_k[:, None] * du, st).f
-                left = np.sum(0.5 * (f_prev + f_k) * du, axis=1) * (s_k - (k - 1))
-                right = np.sum(0.5 * (f_k + step.f) * du, axis=1) * (k - s_k)
-                trap = np.where(kink, left + right, trap)
-                open_kink &= ~kink
+        kink = open_kink & np.any(regime != regime_prev, axis=1)
+        if np.any(kink):
+            lo, hi = np.full(e.count, k - 1.0), np.full(e.count, float(k))
+            for _ in range(BISECTIONS):
+                mid = 0.5 * (lo + hi)
+                trial = e.step(u_a + mid[:, None] * du, st)
+                same = np.all(_regime(e, trial, st) == regime_prev, axis=1)
+                lo, hi = np.where(same, mid, lo), np.where(same, hi, mid)
+            s_k = 0.5 * (lo + hi)
+            f_k = e.step(u_a + s_k[:, None] * du, st).f
+            left = np.sum(0.5 * (f_prev + f_k) * du, axis=1) * (s_k - (k - 1))
+            right = np.sum(0.5 * (f_k + step.f) * du, axis=1) * (k - s_k)
+            trap = np.where(kink, left + right, trap)
+            open_kink &= ~kink
         work += trap
         scale += np.sum(np.abs(step.f * du), axis=1)
         f_prev, st, regime_prev = step.f, step.state, regime
