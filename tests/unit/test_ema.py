@@ -25,8 +25,11 @@ from slipdamp.analysis.ema import (
     NO_POLE,
     NOT_POSITIVE,
     POLE_TAKEN,
+    conditioned_order,
     fit_bands,
     identify_modes,
+    identify_record,
+    window_decay_rate,
 )
 from slipdamp.analysis.frf import frf
 from slipdamp.errors import InputError
@@ -79,13 +82,41 @@ def test_three_modes_one_percent_noise():
 
 
 def test_a_band_around_each_target():
-    """one_band=False: measured f 3.3e-4, zeta 2.1e-2, r 1.1e-2 (worse than one band)."""
+    """one_band=False: measured f 4.5e-5, zeta 3.6e-3, r 2.1e-3 (worse than one band).
+
+    Each +/- 20 % band is fitted at model order 4, the highest whose LSCF basis is
+    independent over a third of the grid (conditioned_order); at the default 30 the
+    poles followed the round-off of the library's inverse of that basis' Gram matrix.
+    """
     bands = fit_bands(FREQ, receptance(FREQ), TARGETS, one_band=False)
     edges = [e for b in bands for e in b.band_hz]
     assert edges == pytest.approx([e * t for t in TARGETS.values() for e in (0.8, 1.2)], abs=0.07)
     err = np.abs(errors([b.modes[0] for b in bands]))
     assert np.all(err[:, 0] < 1e-3), err
     assert np.all(err[:, 1:] < 5e-2), err
+    assert all(b.modes[0].model_order <= 8 for b in bands)
+
+
+def test_identification_does_not_follow_round_off():
+    """A relative perturbation of H by 1e-13 (round-off of a different BLAS) moves nothing
+    visible: measured <= 1e-4 of zeta (at order 30 in a +/- 20 % band it moved B3's damping
+    error between 1.5 % and 46 %)."""
+    H = receptance(FREQ)
+    for one_band in (True, False):
+        ref = errors(identify_modes(FREQ, H, TARGETS, one_band=one_band))
+        for seed in (1, 2):
+            got = errors(identify_modes(FREQ, noisy(H, 1e-13, seed), TARGETS, one_band=one_band))
+            np.testing.assert_allclose(got, ref, atol=1e-3)
+
+
+def test_conditioned_order_of_narrow_and_wide_bands():
+    """The Gram matrix of z^k over a band [lo, hi] of an rfft grid 0..hi: a third of the
+    grid (+/- 20 % around one target) allows order 4 (condition 5.4e8; 9e10 at 5); the
+    default band from 0.04 of its top keeps order 30 (condition < 100)."""
+    df = 0.0625
+    assert conditioned_order(int(752 / df), int(1128 / df), 30) == 4
+    assert conditioned_order(int(42.4375 / df), int(1128 / df), 30) == 30
+    assert conditioned_order(int(752 / df), int(1128 / df), 3) == 3
 
 
 def test_reconstruction_is_the_stated_modal_model():
@@ -198,6 +229,35 @@ def test_sweep_frf_hann_window_biases_damping(sweep_record):
     err = errors(modes, zeta=zeta)
     assert np.all(np.abs(err[:, 0]) < 1e-3), err
     assert err[0, 1] < -0.2 and err[2, 1] > 0.05, err
+
+
+def test_sweep_frf_exponential_window_corrected(sweep_record):
+    """The window e^(-2 t / T) raises every decay rate by 2 / T = 1 /s (+0.29 % of damping
+    at 54 Hz), which identify_record adds back.  Measured: f within 2.7e-4, zeta errors
+    0.03 %, -0.39 %, 0.33 % (uncorrected +15 %, +4.3 %, +2.0 %)."""
+    x, F, fs, zeta, band = sweep_record
+    modes = identify_record(x, F, fs, TARGETS, band_hz=band, window="exponential:2")
+    assert all(m.window_decay_per_s == pytest.approx(1.0) for m in modes)
+    err = errors(modes, zeta=zeta)
+    assert np.all(np.abs(err[:, 0]) < 5e-4), err
+    assert np.all(np.abs(err[:, 1]) < 5e-3), err
+    freq, H = frf(x, F, fs, window="exponential:2", nfft=8 * x.size)
+    raw = identify_modes(freq, H, TARGETS, band_hz=band)
+    for m, r in zip(modes, raw, strict=True):  # the pole moved by 1/tau, nothing else
+        assert m.pole == pytest.approx(r.pole + 1.0, rel=1e-12)
+        assert m.modal_constant == r.modal_constant
+    with pytest.raises(InputError) as e:
+        identify_record(x, F, fs, TARGETS, band_hz=band, window="hann")
+    assert e.value.where == "window"
+
+
+@pytest.mark.parametrize(
+    "window, rate", [("exponential:2", 4.0), ("exponential:0.5", 1.0), ("boxcar", 0.0),
+                     ("hann", None), (np.ones(4), None)]
+)
+def test_window_decay_rate(window, rate):
+    """1/tau of e^(-R k / n) over a 0.5-s segment is R / 0.5 s; a Hann window has none."""
+    assert window_decay_rate(window, 0.5) == rate
 
 
 # ---- bad input ----

@@ -9,7 +9,10 @@ H (m/N) is fitted by the modal model::
 
 * poles lambda_n: the least-squares complex-frequency (LSCF) estimator of
   ``sdypy.EMA.Model.get_poles("lscf")`` at the polynomial orders 2, 4, ...,
-  2 ``order``; the pole of each target is the stable pole (frequency within
+  2 p, p = ``order`` or, in a narrow band, the highest order whose polynomial
+  basis is numerically independent over the band (:func:`conditioned_order`:
+  4 for +/- 20 % around one target; the wide default band keeps 30); the
+  pole of each target is the stable pole (frequency within
   ``FREQ_STABILITY`` and damping within ``DAMPING_STABILITY`` of a pole of the
   next lower order, damping > 0) that ``Model.select_closest_poles`` finds
   nearest the target, then nearest that pole (``SELECT_PASSES``);
@@ -58,12 +61,14 @@ The library draws a tqdm progress bar on stderr in its pole selection;
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import io
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg as sla
 
 from ..errors import InputError
 
@@ -78,6 +83,11 @@ BAND_FRACTION = 0.2
 #: sweep distortion in computational poles, which the stability criterion separates
 #: from the physical ones
 MODEL_ORDER = 30
+#: largest condition number of the Gram matrix of LSCF's polynomial basis over a band up to
+#: which the band's model order goes (see :func:`conditioned_order`): the library inverts
+#: that matrix explicitly, and past ~1e10 its poles follow the round-off (a perturbation of
+#: H by 1e-13 moved a single mode's damping by 1.5-46 % at order 30 in a +/- 20 % band)
+GRAM_COND_MAX = 1e9
 #: a pole farther than this from its target (relative) is not reported; the same
 #: tolerance as the FRF peak labels (AnalysisOptions.peak_rel_tol)
 REL_TOL = 0.1
@@ -107,6 +117,11 @@ FIT_WINDOW_FRACTION = 0.05
 #: relative tolerance of the check that the frequency grid is uniform
 GRID_RTOL = 1e-6
 
+#: the window of the FRF the identification of a record reads (:func:`identify_record`):
+#: e^(-R t / T) with R = 2, which the correction below removes exactly; the record's
+#: tail then weighs e^-2 = 0.14 of its start, so the response cut off at T leaks little
+EMA_WINDOW = "exponential:2"
+
 IDENTIFIED = "identified"
 NO_POLE = "no stable pole within rel_tol"
 POLE_TAKEN = "pole taken by a nearer target"
@@ -131,6 +146,8 @@ class IdentifiedMode:
     fit_error: float  #: ||H - H_fit|| / ||H|| over f_n (1 -/+ FIT_WINDOW_FRACTION)
     band_hz: tuple[float, float]  #: the band fitted
     status: str  #: IDENTIFIED, NO_POLE, POLE_TAKEN, NOT_DOMINANT or NOT_POSITIVE
+    #: 1/tau (1/s) of the FRF's exponential window, added back to Re(lambda) (0: none)
+    window_decay_per_s: float = 0.0
 
     @property
     def found(self) -> bool:
@@ -152,6 +169,7 @@ class IdentifiedMode:
             "fit_error": num(self.fit_error),
             "band_hz": [float(self.band_hz[0]), float(self.band_hz[1])],
             "status": self.status,
+            "window_decay_per_s": float(self.window_decay_per_s),
         }
 
 
@@ -239,6 +257,36 @@ def _chosen_pole(model, k: int) -> tuple[int, int, complex]:
             best = (float(err[j]), o, j)
     _, o, j = best
     return o, j, complex(model.all_poles[o][j])
+
+
+def conditioned_order(i_lo: int, i_last: int, order: int) -> int:
+    """The highest model order <= ``order`` whose LSCF basis is independent over the band.
+
+    sdypy-EMA's LSCF fits the band's grid points i_lo..i_last + 1 of an rfft grid
+    of nf = 2 (i_last + 1) points (the last one its Nyquist point) with the
+    polynomial basis z^k, z = exp(i 2 pi m / nf), k = 0..2 p at model order p,
+    and inverts its Gram matrix explicitly: the Toeplitz matrix of
+
+        r_k = sum_m c_m cos(2 pi k m / nf),   m = i_lo..nf / 2,   c = 2 (1 at nf / 2).
+
+    A band covering the fraction 1 - i_lo / (i_last + 1) of the grid makes this
+    a concentration matrix whose eigenvalues fall off past about that fraction
+    of 2 p: at +/- 20 % around one target (a third) its condition number is
+    5e8 at p = 4 and 2e16 at p = 8, while a band from 0.04 of its top stays
+    below 3 at p = 8.  Returns the largest p <= ``order`` with a condition
+    number <= GRAM_COND_MAX (at least 1).
+    """
+    nf = 2 * (i_last + 1)
+    m = np.arange(i_lo, nf // 2 + 1)
+    c = np.where(m == nf // 2, 1.0, 2.0)
+    k = np.arange(2 * order + 1)
+    r = np.cos(2 * np.pi * np.outer(k, m) / nf) @ c
+    best = 1
+    for p in range(1, order + 1):
+        if np.linalg.cond(sla.toeplitz(r[: 2 * p + 1])) > GRAM_COND_MAX:
+            break
+        best = p
+    return best
 
 
 def _mode_term(a: complex, pole: complex, omega: np.ndarray) -> np.ndarray:
@@ -443,7 +491,8 @@ def fit_bands(
             raise InputError("H", f"non-finite values in the band [{lo:.6g}, {hi:.6g}] Hz")
         H0[~np.isfinite(H0)] = 0.0  # the point past the band, which the library drops
         band_targets = {k: targets[k] for k in labels}
-        out.append(_fit_band(freq0, H0, i_lo, i_last, band_targets, order, rel_tol, point_frf))
+        p = conditioned_order(i_lo, i_last, order)
+        out.append(_fit_band(freq0, H0, i_lo, i_last, band_targets, p, rel_tol, point_frf))
     return out
 
 
@@ -457,15 +506,108 @@ def identify_modes(
     rel_tol: float = REL_TOL,
     one_band: bool = ONE_BAND,
     point_frf: bool = True,
+    window_decay_per_s: float = 0.0,
 ) -> list[IdentifiedMode]:
     """Natural frequency and damping ratio of each target's mode, in the order of ``targets_hz``.
 
-    The arguments are those of :func:`fit_bands`.  A target without an
-    accepted pole is returned with NaN values (``found`` False, ``status``
-    saying why).
+    The arguments are those of :func:`fit_bands`, and ``window_decay_per_s``
+    (1/s): the decay rate 1/tau of an exponential window w(t) = e^(-t / tau)
+    that H was estimated with (:func:`window_decay_rate`).  Such a window
+    multiplies every mode's impulse response e^(lambda t) by e^(-t / tau), so
+    the fitted pole is lambda - 1/tau; the reported pole is the fitted one
+    plus 1/tau (f_n, zeta_n and r_n from it; the modal constant is unchanged,
+    as w(0) = 1):
+
+        lambda_n = lambda_fit + 1 / tau                          [rad/s]
+
+    A target without an accepted pole is returned with NaN values (``found``
+    False, ``status`` saying why).
     """
+    rate = float(window_decay_per_s)
+    if not (math.isfinite(rate) and rate >= 0):
+        raise InputError("window_decay_per_s", f"must be finite and >= 0, got {window_decay_per_s}")
     bands = fit_bands(
         frequency_hz, H, targets_hz, band_hz, band_fraction, order, rel_tol, one_band, point_frf
     )
-    modes = {m.label: m for b in bands for m in b.modes}
+    modes = {m.label: _without_window(m, rate) for b in bands for m in b.modes}
     return [modes[str(k)] for k in targets_hz]
+
+
+def _without_window(m: IdentifiedMode, rate: float) -> IdentifiedMode:
+    """``m`` with its pole moved by the window's decay rate (identify_modes)."""
+    if rate == 0.0 or not m.found:
+        return dataclasses.replace(m, window_decay_per_s=rate)
+    pole = m.pole + rate
+    fn = abs(pole) / (2 * np.pi)
+    return dataclasses.replace(
+        m,
+        frequency_hz=fn,
+        damping_ratio=-pole.real / abs(pole),
+        target_offset=fn / m.target_hz - 1,
+        pole=pole,
+        residue_per_kg=float((2j * pole.imag * m.modal_constant).real),
+        window_decay_per_s=rate,
+    )
+
+
+def window_decay_rate(window, segment_s: float) -> float | None:
+    """1/tau (1/s) of an FRF window over a segment of ``segment_s`` seconds.
+
+    ``"exponential:R"`` (spectra.window_array: e^(-R k / n) over the n samples of
+    the segment, so tau = segment_s / R): R / segment_s; a rectangular window
+    (``"boxcar"``, ``"rectangular"``, ``"ones"``): 0; any other window: None, its
+    effect on a decay is not a constant rate (a Hann window rises over the first
+    half of the record and falls over the second, and biases a mode by where
+    in the record it rings: docs/analysis.md).
+    """
+    if not segment_s > 0:
+        raise InputError("segment_s", f"must be positive, got {segment_s}")
+    if isinstance(window, str):
+        if window.startswith("exponential:"):
+            ratio = float(window.split(":", 1)[1])
+            if not ratio > 0:
+                raise InputError("window", f"exponential ratio must be > 0, got {window!r}")
+            return ratio / segment_s
+        if window in ("boxcar", "rectangular", "ones"):
+            return 0.0
+    return None
+
+
+def identify_record(
+    x: np.ndarray,
+    force: np.ndarray,
+    sample_rate: float,
+    targets_hz: Mapping[str, float],
+    band_hz: tuple[float, float] | None = None,
+    estimator: str = "H1",
+    decimation: int = 1,
+    n_datasets: int = 1,
+    nfft_factor: int = 8,
+    window=EMA_WINDOW,
+) -> list[IdentifiedMode]:
+    """The modes of a record's point FRF, without the window's damping.
+
+    ``x`` (m) and ``force`` (N) sampled at ``sample_rate`` (Hz); the FRF is
+    estimated as analysis/frf.py ``frf`` does (``estimator``, decimation by
+    ``decimation`` into ``n_datasets`` datasets, zero padding by
+    ``nfft_factor``) with ``window``, which must have a constant decay rate
+    (:func:`window_decay_rate`: exponential or rectangular); that rate is
+    added back to the poles (:func:`identify_modes`).  The exponential window
+    commutes with the convolution of the force with the impulse response
+    (e^(-t/tau) = e^(-(t-s)/tau) e^(-s/tau)), so the windowed X / F is the
+    receptance of the same modes with every decay rate raised by 1/tau, exactly.
+    """
+    from .frf import frf
+
+    fs_out = sample_rate / decimation
+    n_ds = min(n_datasets, decimation)
+    n_out = len(range(0, len(x), decimation)) - (1 if n_ds > 1 else 0)
+    rate = window_decay_rate(window, n_out / fs_out)
+    if rate is None:
+        raise InputError(
+            "window", f"{window!r} has no constant decay rate: use exponential:R or boxcar"
+        )
+    freq, H = frf(x, force, sample_rate, estimator=estimator, window=window,
+                  nfft=nfft_factor * n_out, fs_out=fs_out if decimation > 1 else None,
+                  n_datasets=n_ds)
+    return identify_modes(freq, H, targets_hz, band_hz=band_hz, window_decay_per_s=rate)

@@ -20,8 +20,10 @@ results typed (docs/analysis.md):
   amplitude (ring_down.py).  A free decay has no FRF: its FRF stage is empty;
 * :func:`order_stage`: a sweep's friction work in bands that follow the
   excitation's orders n f_exc(t) (order_tracking.py), beside the fixed bands;
-* the modal identification of the FRF an experimentalist would run (ema.py:
-  sdypy-ema's LSCF poles and LSFD residues at the labelled peaks).
+* the modal identification of the FRF an experimentalist would run (ema.py
+  ``identify_record``: sdypy-ema's LSCF poles and LSFD residues at the
+  labelled peaks, on an exponentially windowed FRF whose window damping is
+  added back to the poles; a Hann window's bias has no such correction).
 
 :class:`AnalysisSummary` is what analysis.json holds; :class:`AnalysisResult`
 adds the arrays the figures and analysis.h5 need.
@@ -39,7 +41,7 @@ from ..errors import InputError
 from ..excitation import excitation_from_config, force_history
 from ..record.results import Record
 from .dissipation import afdp
-from .ema import identify_modes
+from .ema import EMA_WINDOW, identify_record, window_decay_rate
 from .energy import eta_n, nse, se_rms_band
 from .frf import frf
 from .harmonics import HarmonicDissipation, harmonic_dissipation
@@ -511,8 +513,10 @@ def analyze_record(
     tracked = order_stage(rec, o)
     identified = []
     if freq.size and labelled:
-        identified = [m.as_dict() for m in identify_modes(freq, H, labelled,
-                                                          band_hz=frf_info.band_hz)]
+        identified = [m.as_dict() for m in identify_record(
+            rec.displacement, rec.force, rec.sample_rate, labelled, frf_info.band_hz,
+            o.estimator, o.decimation, o.n_datasets, o.nfft_factor,
+            o.window if window_decay_rate(o.window, 1.0) is not None else EMA_WINDOW)]
     summary = AnalysisSummary(
         f1_hz=f1,
         f1_source=f1_source,
