@@ -569,6 +569,20 @@ def test_jenkins_qsma_matches_secant_closed_form():
     assert np.all(b.dissipation[~slip] == 0.0) and np.all(b.zeta[~slip] == 0.0)
 
 
+def test_qsma_adds_the_viscous_work_of_the_cycle():
+    """With C = c: at stick zeta = c / (2 omega) exactly (pi omega c X^2 per cycle), and past
+    slip the friction's D = 4 fs (X - x_s) on top; EPMC's viscous part is the same."""
+    c = 0.02
+    a = XS_J * np.array([0.3, 0.8, 2.0, 10.0])
+    b = qsma(jenkins_system(c=c), amplitudes=a)
+    w = np.sqrt(K_J + np.minimum(KT_J, FS_J / a))
+    D = np.pi * w * c * a**2 + np.where(a > XS_J, 4.0 * FS_J * (a - XS_J), 0.0)
+    np.testing.assert_allclose(b.dissipation, D, rtol=1e-12)
+    np.testing.assert_allclose(b.zeta[a < XS_J], c / (2 * w[a < XS_J]), rtol=1e-12)
+    e = epmc(jenkins_system(c=c), amplitudes=a[:1], harmonics=1)
+    assert e.zeta[0] == pytest.approx(b.zeta[0], rel=1e-6)
+
+
 def test_qsma_exact_at_any_number_of_load_steps():
     """One load step per level, the slip onset inside a step: still the closed form
     (the trapezoidal rule on alpha(q) with 4 sub-steps was 1.8 % low near the onset)."""

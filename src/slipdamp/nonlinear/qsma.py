@@ -15,6 +15,11 @@ and the secant frequency and damping ratio are
 
     omega^2 = alpha(q_a) / q_a,   zeta = D / (2 pi q_a^2 omega^2).
 
+A viscous damping matrix C (material damping, the same as the transient
+solvers') adds its cycle's dissipation pi omega s^T C s along the level's
+shape s = x - x_0, so that zeta = alpha / (2 omega) + beta omega / 2 at stick
+for Rayleigh damping, as EPMC gives.
+
 The work int_0^q_a alpha dq is not a quadrature of the sampled curve
 alpha(q) (whose kinks, one per instance reaching its slip limit, fall between
 the samples) but the sum over the load steps of the linear part's work in
@@ -138,10 +143,13 @@ def qsma_with_work(system: System, mode: int = 0, amplitudes=(1e-6,),
     # no slip on the way: an elastic (if nonlinear) virgin curve, no hysteresis
     D = np.where(slip, 8.0 * (W - 0.5 * a_all * alpha_a), 0.0)
     w2 = alpha_a / a_all
+    s_a = np.array([shapes[q] for q in q_h[idx]])
+    if system.C is not None:  # the viscous part of a cycle at the level: pi omega s^T C s
+        D = D + np.pi * np.sqrt(w2) * np.einsum("ai,ij,aj->a", s_a, system.C, s_a)
     backbone = Backbone(
         method="qsma", mode=mode, amplitude=a_all, omega=np.sqrt(w2),
         zeta=D / (2.0 * np.pi * a_all**2 * w2), dissipation=D,
         converged=np.ones(a_all.size, bool), stuck_omega=w_l,
-        shapes=np.array([shapes[q] for q in q_h[idx]]),
+        shapes=s_a,
     )
     return backbone, MasingWork(work=W, error=err, slipped=slip)
