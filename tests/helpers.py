@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 
 from slipdamp.model import build_model
@@ -60,3 +62,13 @@ def limits(cfg):
     """label -> Hz of the stuck, sliding and open limits of the model of ``cfg``."""
     model = build_model(cfg)
     return {lim: solve_modes(model, 6, lim).by_label() for lim in ("stuck", "sliding", "open")}
+
+
+#: Python's and JavaScript's values that must never reach a reader's page (whole words)
+_LEAKED = re.compile(r"(?<![\w-])(None|nan|NaN|inf|-inf|Infinity|undefined|null|n/a)(?![\w-])")
+
+
+def leaked_values(text: str) -> list[str]:
+    """The words of ``text`` that are Python or JavaScript values (None, nan, inf, ...),
+    each with the 40 characters around it."""
+    return [text[max(m.start() - 40, 0):m.end() + 40] for m in _LEAKED.finditer(text)]

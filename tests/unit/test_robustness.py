@@ -102,8 +102,13 @@ def test_same_conclusion_everywhere_holds_across_the_band():
     assert nominal.conclusion is True
     assert v.label == rb.HOLDS == "holds across the band"
     # the evidence names every point with its numbers
-    assert "nominal: agrees" in v.evidence and "penalty_scale=0.1: agrees" in v.evidence
-    assert "elastic_slip_mm=0.001: agrees" in v.evidence
+    assert "nominal contact model: agrees" in v.evidence
+    assert "normal penalty 0.1 E/h: agrees" in v.evidence
+    assert "elastic slip 1 µm: agrees" in v.evidence
+    # the report's one word and its reason, naming the points in words
+    assert v.word == "agrees" and v.reason == (
+        "The same conclusion, above its resolution, at the nominal contact model and at "
+        "normal penalty 0.1 E/h and elastic slip 1 µm.")
 
 
 def test_flip_at_the_penalty_upper_end_depends_on_penalty_scale():
@@ -118,7 +123,10 @@ def test_flip_at_the_penalty_upper_end_depends_on_penalty_scale():
     v = rb.verdict(nominal, points, res)
     assert v.label == "depends on penalty_scale: differs at 0.1"
     assert "elastic_slip_mm" not in v.label and "0.01" not in v.label
-    assert "penalty_scale=0.1: differs" in v.evidence
+    assert "normal penalty 0.1 E/h: differs" in v.evidence
+    assert v.word == "depends" and v.reason == (
+        "Agrees with the paper at the nominal contact model, but at normal penalty 0.1 E/h "
+        "it differs.")
 
 
 def test_band_point_inside_the_spread_depends_on_it():
@@ -157,7 +165,10 @@ def test_fde_below_the_newton_floor_is_undecidable():
     check = one(position_checks(nominal), "position.superharmonics")
     v = rb.verdict(check, {PENALTY_END: check}, res)
     assert v.label == rb.UNDECIDABLE
-    assert "below the FDE floor: symmetric-20" in v.evidence
+    assert "symmetric-20's FDE is below the FDE floor" in v.evidence
+    assert v.word == "undecided" and v.reason.startswith(
+        "At the nominal contact model symmetric-20's FDE is below the FDE floor: 1.48e-09 J, "
+        "of which 1.48e-09 J (100 %) is made by the solver's Newton tolerance alone")
     assert rb.below_floor({"position": nominal}, res) == ["position symmetric-20"]
     # control: an FDE the tighter tolerance leaves alone is resolved, the verdict decided
     real = rb.measure_floors({"position": nominal}, {"position": nominal}, k)
@@ -186,7 +197,8 @@ def test_difference_within_the_run_to_run_spread_is_undecidable():
     assert check.conclusion is True and check.basis == (
         Difference(SLIP, "mu=0.1", 0.210, "mu=1.5", 0.202),)
     v = rb.verdict(check, {}, resolution(floors, {SLIP: spread[SLIP]}))
-    assert v.label == rb.UNDECIDABLE and "within the spread" in v.evidence
+    assert v.label == rb.UNDECIDABLE and "within the run-to-run spread" in v.evidence
+    assert "the slip fraction of mu=0.1 (0.21) and of mu=1.5 (0.202) differ by 0.008" in v.reason
     # 0.008 <= 0.045 x 0.210; against a 1 % spread it is resolved (0.008 > 0.0021)
     assert rb.verdict(check, {}, resolution(floors, {SLIP: 0.01})).label == rb.HOLDS
 
@@ -237,12 +249,18 @@ def test_assess_keeps_agreement_and_adds_the_verdict():
         (f.study, f.paper, f.ours, f.agrees) for f in plain]
     fde = next(f for f in found if "dissipates more" in f.paper)
     assert fde.robustness == "depends on penalty_scale: differs at 0.1"
-    assert "elastic_slip_mm=0.001: not run" in fde.evidence
+    assert "elastic slip 1 µm: not run" in fde.evidence
+    # the report's own (full) data differs from the band's: the reason says whose it is
+    assert fde.verdict == "depends"
+    assert fde.reason.startswith("On the quick studies of the robustness stage: agrees")
     table = findings_table(found)
-    assert table.header[-2:] == ["robustness", "evidence per band point"]
+    assert table.header[-2:] == ["verdict", "why"]
     cells = next(r for r in table.rows if r[1] == fde.paper)
-    assert cell_text(cells[3]) == "agrees" and cells[4] == fde.robustness
-    assert cell_text(findings_table(plain).rows[0][4]) == "-"  # not assessed
+    assert cell_text(cells[3]) == "depends" and cells[4].text == fde.reason
+    assert cells[4].more == fde.evidence
+    # not assessed: the conclusion's own word, and the reason says the stage did not run
+    assert cell_text(findings_table(plain).rows[0][3]) == "agrees"
+    assert "robustness stage" in findings_table(plain).rows[0][4].text
 
 
 def test_point_studies_reuse_the_nominal_cases_and_keep_the_reference():

@@ -48,9 +48,14 @@ from .study import CaseStatus, finish_study, run_study
 #: what the report says of the parameters the paper does not give
 NOTES = (
     "Where the paper does not give a dimension or a contact parameter, slipdamp uses "
-    "its documented defaults (docs/model.md, docs/contact.md): elastic slip 10 nm instead "
-    "of the paper's 0.005 x element length, which never slips at 1 N."
+    "its documented defaults (docs/model.md, docs/contact.md): an elastic slip of 10 nm "
+    "instead of the paper's 0.005 times the element length, with which nothing slips at a "
+    "1-N load."
 )
+#: the reason of the findings' verdicts without the robustness stage
+NO_ROBUSTNESS = ("The robustness stage did not run (--no-robustness): each verdict is the "
+                 "conclusion at the nominal contact model, not checked against the resolution "
+                 "floors or the contact-model band.")
 
 
 def reproduce(
@@ -86,10 +91,13 @@ def reproduce(
     ctx = replace(ctx, nonlinear_modes=NonlinearModes(backbones.table(), backbones.figure,
                                                       backbones.skipped))
     if robust is not None:
-        ctx = replace(ctx, findings=robust.findings, notes=f"{ctx.notes} {robust.note}")
+        ctx = replace(ctx, findings=robust.findings, robustness_note=robust.note)
+    elif not robustness:
+        ctx = replace(ctx, robustness_note=NO_ROBUSTNESS)
     report = write_report(out, ctx)
+    notes = " ".join(n for n in (ctx.robustness_note, ctx.notes) if n)
     write_text(out / "findings.md", findings_table(ctx.findings, "Paper vs slipdamp").to_markdown()
-               + f"\n{ctx.notes}\n")
+               + f"\n{notes}\n")
     index = {
         "quick": quick,
         "solver": solver,
@@ -273,7 +281,7 @@ def _context(out, specs, statuses, comps, fig_dirs, quick, solver, wall) -> Repo
         cases.append(CaseInfo(s.label, s.hash, s.status, s.wall_time_s, toml))
     n_done = sum(s.status in ("done", "skipped") for s in statuses.values())
     line = (
-        f"{'Quick' if quick else 'Full'} reproduction, solver {solver}: "
+        f"{'Quick' if quick else 'Full'} reproduction with the {solver} solver: "
         f"{n_done} of {len(statuses)} "
         f"distinct cases finished, {wall / 60:.1f} min for this invocation."
     )

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .compare import Comparison, MetricRow
+from .compare import FAMILIES, Comparison, MetricRow
 
 #: the paper's Table 1: does the family separate the configurations of a study?
 PAPER_TABLE_1 = {
@@ -82,6 +82,17 @@ class Check:
     basis: tuple[Basis, ...] = ()  #: what the conclusion rests on
 
 
+#: the one-word verdicts of a finding (the report's glossary defines each)
+AGREES, DIFFERS, UNDECIDED, DEPENDS_ON, INCOMPLETE_BAND = (
+    "agrees", "differs", "undecided", "depends", "incomplete")
+VERDICTS = (AGREES, DIFFERS, UNDECIDED, DEPENDS_ON, INCOMPLETE_BAND)
+#: the reason of a verdict reached without the robustness stage
+NOT_ASSESSED = ("Measured at the nominal contact model only: the robustness stage (resolution "
+                "floors and contact-model band) did not run.")
+#: the reason of a conclusion the data cannot compute
+MISSING = "a value the finding needs is missing; the numbers beside it show which"
+
+
 @dataclass(frozen=True)
 class Finding:
     """A finding of the paper beside what our data shows, and how robust that is."""
@@ -94,6 +105,10 @@ class Finding:
     robustness: str = ""
     #: the conclusion and numbers at every band point behind the verdict
     evidence: str = ""
+    #: one word of :data:`VERDICTS`: the agreement, or why it is not a plain one
+    verdict: str = ""
+    #: one sentence: the reason of the verdict
+    reason: str = ""
 
 
 @dataclass(frozen=True)
@@ -104,8 +119,8 @@ class Table1Cell:
     paper: bool
 
 
-def _fmt(x, unit="", scale=1.0, digits=3):
-    return "n/a" if x is None else f"{x * scale:.{digits}g}{unit}"
+def _fmt(x, unit="", scale=1.0, digits=3, missing="not available"):
+    return missing if x is None or not np.isfinite(x) else f"{x * scale:.{digits}g}{unit}"
 
 
 def peak_hz(c: Comparison, case: str, mode: str) -> float | None:
@@ -157,7 +172,8 @@ def cof_checks(c: Comparison) -> list[Check]:
     order = np.argsort(afdp)
     i = int(order[0])
     interior = 0 < i < len(mu) - 1
-    spread = afdp.max() / afdp.min() if afdp.min() > 0 else np.inf
+    spread = (f"max/min {afdp.max() / afdp.min():.2f}" if afdp.min() > 0
+              else "the lowest is zero")
     lowest, runner_up = dam[i], dam[int(order[1])]
     rows = [
         Check(
@@ -165,7 +181,7 @@ def cof_checks(c: Comparison) -> list[Check]:
             "cof",
             "AFDP varies only moderately with mu and has a local minimum near mu = 1.1 "
             "(Fig. 8b)",
-            f"AFDP {1e3 * afdp.min():.3g}-{1e3 * afdp.max():.3g} mW (max/min {spread:.2f}); "
+            f"AFDP {1e3 * afdp.min():.3g}-{1e3 * afdp.max():.3g} mW ({spread}); "
             f"lowest at mu = {mu[i]:g}"
             + (" (interior minimum)" if interior else " (at the end of the range)"),
             bool(interior and abs(mu[i] - 1.1) <= 0.21),
@@ -223,8 +239,8 @@ def pattern_checks(c: Comparison) -> list[Check]:
             "pattern.onset",
             "pattern",
             "the transverse debond starts sliding earlier",
-            f"first slip transverse {_fmt(tr.slip_onset_s, ' s')}, "
-            f"longitudinal {_fmt(lo.slip_onset_s, ' s')}",
+            f"first slip transverse {_fmt(tr.slip_onset_s, ' s', missing='never')}, "
+            f"longitudinal {_fmt(lo.slip_onset_s, ' s', missing='never')}",
             None
             if tr.slip_onset_s is None or lo.slip_onset_s is None
             else tr.slip_onset_s < lo.slip_onset_s,
@@ -380,6 +396,23 @@ def table_1(comps: dict[str, Comparison]) -> dict[str, dict[str, Table1Cell]]:
     }
 
 
+def separation_basis(c: Comparison, family: str) -> str:
+    """What a family's separation rests on, in words: the largest peak difference (Hz)
+    against the separation threshold max(2 / T, 0.002 f) (compare.py), or why there is
+    none."""
+    sep = c.separation[family]
+    if sep.mode is not None and sep.ratio_to_threshold > 0:
+        thr = sep.max_difference_hz / sep.ratio_to_threshold
+        return (f"{sep.mode} peaks up to {sep.max_difference_hz:.2f} Hz apart, separation "
+                f"threshold {thr:.3g} Hz")
+    modes = FAMILIES[family]
+    damaged = [m.case for m in c.damaged()]
+    found = [m for m in modes if sum(peak_hz(c, k, m) is not None for k in damaged) >= 2]
+    if not found:
+        return f"no {' or '.join(modes)} peak found in two damaged cases"
+    return f"the {' and '.join(found)} peaks of the damaged cases coincide"
+
+
 def table_1_checks(comps: dict[str, Comparison]) -> list[Check]:
     """Table 1 as checks.  Separation is already decided against its own resolution
     (compare.py: two frequency bins or 0.2 %), so these rest on no further basis."""
@@ -388,14 +421,13 @@ def table_1_checks(comps: dict[str, Comparison]) -> list[Check]:
         for study, v in cols.items():
             if v.ours is None:
                 continue
-            sep = comps[study].separation[fam]
             rows.append(
                 Check(
                     f"table1.{fam}.{study}",
                     "Table 1",
                     f"{fam} modes {'do' if v.paper else 'do not'} separate the {study} cases",
                     f"{fam} {'separates' if v.ours else 'does not separate'} them "
-                    f"({sep.mode}: {sep.max_difference_hz:.2f} Hz)",
+                    f"({separation_basis(comps[study], fam)})",
                     v.ours == v.paper,
                 )
             )
@@ -420,9 +452,22 @@ def all_checks(comps: dict[str, Comparison]) -> list[Check]:
     return rows + table_1_checks(comps)
 
 
-def as_finding(check: Check, robustness: str = "", evidence: str = "") -> Finding:
-    """The report's row of a check (``agrees`` is its conclusion)."""
-    return Finding(check.study, check.paper, check.ours, check.conclusion, robustness, evidence)
+def plain_verdict(conclusion: bool | None) -> str:
+    """The verdict of a conclusion alone: agrees, differs, or undecided (None)."""
+    return UNDECIDED if conclusion is None else (AGREES if conclusion else DIFFERS)
+
+
+def as_finding(check: Check, robustness: str = "", evidence: str = "", verdict: str = "",
+               reason: str = "") -> Finding:
+    """The report's row of a check (``agrees`` is its conclusion).  Without a ``verdict``
+    it is the conclusion's own (:func:`plain_verdict`) with the reason that nothing else
+    was checked, or that the data cannot tell."""
+    if not verdict:
+        verdict = plain_verdict(check.conclusion)
+        reason = reason or (f"Our data cannot tell: {MISSING}." if check.conclusion is None
+                            else NOT_ASSESSED)
+    return Finding(check.study, check.paper, check.ours, check.conclusion, robustness, evidence,
+                   verdict, reason)
 
 
 def all_findings(comps: dict[str, Comparison]) -> list[Finding]:

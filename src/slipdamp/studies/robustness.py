@@ -59,12 +59,19 @@ from ..analysis.run_analysis import PEAK_LABELS
 from .builtin import builtin_study
 from .compare import SEPARATION_BINS, SEPARATION_FRACTION, Comparison
 from .findings import (
+    AGREES,
+    DEPENDS_ON,
+    DIFFERS,
     ETA,
     ETA1_SHARE,
     FDE,
+    INCOMPLETE_BAND,
     METRIC_VALUES,
+    MISSING,
+    NSE,
     ONSET,
     SLIP,
+    UNDECIDED,
     Basis,
     Check,
     Finding,
@@ -87,6 +94,8 @@ NOMINAL, BAND, FLOOR, SPREAD = "nominal", "band", "floor", "spread"
 
 #: (a) the Newton tolerance of the floor rerun: 30x below the nominal 3e-3
 FLOOR_TOLERANCE = 1.0e-4
+#: (a) the nominal Newton tolerance over FLOOR_TOLERANCE, as the report states it
+NOMINAL_TOLERANCE_RATIO = 30
 #: (a) an FDE whose tolerance-made part is at least this share of it is below the floor
 FLOOR_SHARE = 0.5
 #: (b) steps per sample of the spread rerun (2x the nominal 16)
@@ -122,6 +131,22 @@ class Point:
     @property
     def override(self) -> str | None:
         return None if self.key is None else f"{self.key}={self.value!r}"
+
+    @property
+    def label(self) -> str:
+        """The point in words, with units: ``normal penalty 0.1 E/h``, ``elastic slip 1 µm``."""
+        if self.key is None:
+            return "the nominal contact model"
+        if self.key == PENALTY:
+            return f"normal penalty {self.value:g} E/h"
+        if self.key == ELASTIC_SLIP:
+            um = 1e3 * float(self.value)
+            return f"elastic slip {um:g} µm" if um >= 1.0 else f"elastic slip {1e3 * um:g} nm"
+        if self.key == "solver.newton_tolerance":
+            return f"Newton tolerance {self.value:g}"
+        if self.key == "solver.reduced_steps_per_sample":
+            return f"{self.value} steps per sample"
+        return self.name
 
 
 NOMINAL_POINT = Point(None, None, NOMINAL)
@@ -246,43 +271,71 @@ def peak_resolution_hz(f_a: float, f_b: float, duration_s: float) -> float:
     return max(SEPARATION_BINS / duration_s, SEPARATION_FRACTION * 0.5 * (f_a + f_b))
 
 
+#: metric name -> (its name in a sentence, its unit)
+METRIC_WORDS = {
+    FDE: ("FDE", " J"),
+    SLIP: ("slip fraction", ""),
+    ONSET: ("first slip", " s"),
+    NSE: ("NSE", ""),
+    ETA: ("largest |eta_n|", ""),
+    ETA1_SHARE: ("eta_1 share", ""),
+    **{peak(p): (f"{p} peak", " Hz") for p in PEAK_LABELS},
+}
+
+
+def _words(metric: str) -> tuple[str, str]:
+    return METRIC_WORDS.get(metric, (metric, ""))
+
+
 def unresolved(item: Basis, study: str, res: Resolution) -> str | None:
-    """Why ``item`` is below its resolution (None if it is resolved)."""
+    """Why ``item`` is below its resolution, as a clause of a sentence (None: resolved)."""
     floors = res.fde_floor_j.get(study, {})
+    name, unit = _words(item.metric)
     if isinstance(item, Quantity):
         if item.metric != FDE:
             return None
         floor = floors.get(item.case)
         if floor is None:
-            return f"no floor measured for {item.case}"
+            return f"no FDE floor was measured for {item.case} (its rerun has no result)"
         if not fde_resolved(item.value, floor):
-            return (f"below the FDE floor: {item.case} {item.value:.3g} J, "
-                    f"tolerance-made {floor:.3g} J")
+            share = f" ({100 * floor / item.value:.0f} %)" if item.value > 0 else ""
+            return (f"{item.case}'s FDE is below the FDE floor: {item.value:.3g} J, of which "
+                    f"{floor:.3g} J{share} is made by the solver's Newton tolerance alone")
         return None
     if item.metric not in res.spread:
-        return f"no measured spread of {item.metric}"
+        return f"the run-to-run spread of the {name} was not measured"
     d = abs(item.value_a - item.value_b)
     tol = res.spread[item.metric] * max(abs(item.value_a), abs(item.value_b))
-    what = f"{item.metric} {item.case_a} {item.value_a:.4g}, {item.case_b} {item.value_b:.4g}"
+    if item.case_a == item.case_b and item.metric == ETA:
+        what = (f"the largest |eta_n| of n = 1, 2 ({item.value_a:.3g}) and of n = 3 to 6 "
+                f"({item.value_b:.3g}) of {item.case_a}")
+    else:
+        what = (f"the {name} of {item.case_a} ({item.value_a:.4g}{unit}) and of {item.case_b} "
+                f"({item.value_b:.4g}{unit})")
     if item.metric == FDE:
         fa, fb = floors.get(item.case_a), floors.get(item.case_b)
         if fa is None or fb is None:
-            return f"no floor measured for {item.case_a if fa is None else item.case_b}"
+            missing = item.case_a if fa is None else item.case_b
+            return f"no FDE floor was measured for {missing} (its rerun has no result)"
         tol += fa + fb
+        if d <= tol:
+            return (f"{what} differ by {d:.2g} J, within the run-to-run spread and the FDE "
+                    f"floors ({tol:.2g} J)")
+        return None
     if item.metric in (peak(p) for p in PEAK_LABELS):
         tol = max(tol, peak_resolution_hz(item.value_a, item.value_b, res.duration_s))
         if d <= tol:
-            return f"within the peak resolution: {what}, difference {d:.3g} <= {tol:.3g} Hz"
+            return f"{what} differ by {d:.3g} Hz, within the peak resolution of {tol:.3g} Hz"
         return None
     if d <= tol:
-        return f"within the spread: {what}, difference {d:.3g} <= {tol:.3g}"
+        return f"{what} differ by {d:.2g}{unit}, within the run-to-run spread of {tol:.2g}{unit}"
     return None
 
 
 def why_unresolved(check: Check, res: Resolution) -> str | None:
     """The first reason a check's conclusion is not resolved (None: resolved)."""
     if check.conclusion is None:
-        return "the data cannot tell"
+        return MISSING
     for item in check.basis:
         reason = unresolved(item, check.study, res)
         if reason is not None:
@@ -295,10 +348,13 @@ def why_unresolved(check: Check, res: Resolution) -> str | None:
 
 @dataclass(frozen=True)
 class Verdict:
-    """A finding's robustness across the band and the evidence per point."""
+    """A finding's robustness across the band, the evidence per point, and the report's
+    one-word verdict (studies/findings.py VERDICTS) with its reason, one sentence."""
 
     label: str
     evidence: str
+    word: str = ""
+    reason: str = ""
 
 
 def _word(check: Check, reason: str | None) -> str:
@@ -307,38 +363,62 @@ def _word(check: Check, reason: str | None) -> str:
     return "agrees" if check.conclusion else "differs"
 
 
+def _sentence(text: str) -> str:
+    return text[:1].upper() + text[1:] + ("" if text.endswith(".") else ".")
+
+
+def _and(items: list[str]) -> str:
+    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
+
+
 def verdict(nominal: Check, points: dict[Point, Check | None], res: Resolution) -> Verdict:
     """The verdict of one finding from its check at the nominal point and at each band point.
 
     ``depends on P: differs at v`` names each parameter and the values where the
     conclusion is the other one (``differs``/``agrees``) or falls below the resolution
-    (``cannot tell``).
+    (``cannot tell``).  The word: :data:`UNDECIDED` (undecidable), ``depends``,
+    ``incomplete``, else the conclusion's (``agrees``, ``differs``); the reason says
+    which point and which number decide it.
     """
     reason = why_unresolved(nominal, res)
-    lines = [f"nominal: {_word(nominal, reason)}: {nominal.ours}"]
+    lines = [f"nominal contact model: {_word(nominal, reason)}: {nominal.ours}"]
     if reason is not None:
-        return Verdict(UNDECIDABLE, "; ".join(lines))
+        return Verdict(UNDECIDABLE, "; ".join(lines), UNDECIDED,
+                       _sentence(f"at the nominal contact model {reason}"))
+    agreement = "agrees with the paper" if nominal.conclusion else "differs from the paper"
     changes: dict[str, list[str]] = {}
-    missing: list[str] = []
+    said: list[str] = []
+    missing: list[Point] = []
     for p, check in points.items():
         if check is None:
-            missing.append(p.name)
-            lines.append(f"{p.name}: not run")
+            missing.append(p)
+            lines.append(f"{p.label}: not run")
             continue
         why = why_unresolved(check, res)
-        lines.append(f"{p.name}: {_word(check, why)}: {check.ours}")
+        lines.append(f"{p.label}: {_word(check, why)}: {check.ours}")
         if why is not None:
             changes.setdefault(p.parameter, []).append(f"cannot tell at {p.value:g}")
+            said.append(f"at {p.label} it cannot be told ({why})")
         elif check.conclusion != nominal.conclusion:
             word = "agrees" if check.conclusion else "differs"
             changes.setdefault(p.parameter, []).append(f"{word} at {p.value:g}")
+            said.append(f"at {p.label} it {'agrees' if check.conclusion else 'differs'}")
     evidence = "; ".join(lines)
     if changes:
         what = "; ".join(f"{k}: {', '.join(v)}" for k, v in changes.items())
-        return Verdict(DEPENDS.format(what), evidence)
+        return Verdict(DEPENDS.format(what), evidence, DEPENDS_ON,
+                       _sentence(f"{agreement} at the nominal contact model, but "
+                                 + "; ".join(said)))
+    word = AGREES if nominal.conclusion else DIFFERS
     if missing:
-        return Verdict(INCOMPLETE, evidence)
-    return Verdict(HOLDS, evidence)
+        return Verdict(INCOMPLETE, evidence, INCOMPLETE_BAND,
+                       _sentence(f"{agreement} at the nominal contact model, but "
+                                 f"{_and([p.label for p in missing])} has no result (a case "
+                                 f"failed there)"))
+    where = _and([p.label for p in points]) if points else ""
+    return Verdict(HOLDS, evidence, word, _sentence(
+        "the same conclusion, above its resolution, at the nominal contact model"
+        + (f" and at {where}" if where else "")))
 
 
 def resolution(
@@ -367,10 +447,20 @@ def assess(
     for check in findings_of:
         nom = at_nominal.get(check.key)
         if nom is None:
-            out.append(as_finding(check, UNDECIDABLE, "not evaluated on the quick band"))
+            out.append(as_finding(check, UNDECIDABLE, "not evaluated on the quick band",
+                                  UNDECIDED, "The quick studies of the robustness stage do "
+                                  "not evaluate this finding."))
             continue
         v = verdict(nom, {p: at_point[p].get(check.key) for p in points}, res)
-        out.append(as_finding(check, v.label, v.evidence))
+        word, reason = v.word, v.reason
+        if nom.ours != check.ours:  # the report's own data is not the quick band's (full run)
+            reason = f"On the quick studies of the robustness stage: {reason[:1].lower()}" \
+                     f"{reason[1:]}"
+            if v.label == HOLDS:  # the band is stable; the agreement is the report's own data
+                word = AGREES if check.conclusion else DIFFERS
+                if check.conclusion is None:
+                    word = UNDECIDED
+        out.append(as_finding(check, v.label, v.evidence, word, reason))
     return out
 
 
@@ -386,14 +476,16 @@ def below_floor(nominal: dict[str, Comparison], res: Resolution) -> list[str]:
 
 def describe(res: Resolution, points: tuple[Point, ...], nominal: dict[str, Comparison]) -> str:
     """One paragraph for the report: the band, the rules and the measured resolution."""
-    spread = ", ".join(f"{k} {100 * v:.2g} %" for k, v in res.spread.items())
+    spread = ", ".join(f"{_words(k)[0]} {100 * v:.2g} %" for k, v in res.spread.items())
     below = below_floor(nominal, res)
     return (
-        "Robustness: every finding is evaluated on the quick studies (reduced solver) at the "
-        "nominal contact model and at " + ", ".join(p.name for p in points) + ", one parameter "
-        "at a time (docs/reproduction.md, 'How robust each finding is'). Undecidable means "
-        f"below the FDE floor (rerun at Newton tolerance {FLOOR_TOLERANCE:g}; below it: "
-        f"{', '.join(below) or 'none'}), within the run-to-run spread (16 against "
-        f"{SPREAD_STEPS} steps per sample: {spread}) or within the peak resolution "
-        f"(max(2/T, 0.2 % f), T = {res.duration_s:g} s)."
+        "How the verdicts are reached: every finding is checked on the quick studies "
+        "(reduced solver) at the nominal contact model and again at "
+        + _and([p.label for p in points]) + ", one parameter at a time. A conclusion counts "
+        "only where what it rests on stands above its resolution: the FDE floor (measured by "
+        f"a rerun at a {NOMINAL_TOLERANCE_RATIO:g} times tighter Newton tolerance; cases "
+        f"below it: {', '.join(below) or 'none'}), the run-to-run spread (measured by a rerun "
+        f"at {SPREAD_STEPS} instead of 16 steps per sample: {spread or 'not measured'}) and "
+        f"the peak resolution (two frequency bins, 2 / T with T = {res.duration_s:g} s, or "
+        "0.2 % of the frequency, whichever is larger)."
     )
