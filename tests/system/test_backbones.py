@@ -39,7 +39,7 @@ def test_the_stage_writes_its_figure_and_table_and_reuses_backbones(stage):
     root = out / "nlmodes"
     assert b.figure is not None and b.figure.is_file()
     table = (root / "backbones.md").read_text()
-    assert all(f"| transverse-20 | {m} | qsma |" in table for m in MODES)
+    assert all(f"| transverse-20 | {m} | QSMA |" in table for m in MODES)
     before = {m: (root / "transverse-20" / m / "backbone.json").stat().st_mtime_ns for m in MODES}
     again = run_backbones(out, ("transverse-20",), quick=True)
     after = {m: (root / "transverse-20" / m / "backbone.json").stat().st_mtime_ns for m in MODES}

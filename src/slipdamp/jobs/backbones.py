@@ -87,15 +87,23 @@ class Backbones:
     def table(self) -> Table:
         """The rows as a table (rendered to HTML by the report, Markdown here)."""
         header = ["case", "mode", "method", "stuck (Hz)", "open (Hz)", "open - stuck (%)",
-                  "f change over the backbone (%)", "largest zeta (%)", "at tip amplitude (mm)"]
+                  "frequency change over the backbone (%)", "largest zeta (%)",
+                  "at tip amplitude (mm)"]
         rows = [
-            [r.case, r.mode, r.method, num(r.stuck_hz, "{:.3f}"), num(r.open_hz, "{:.3f}"),
+            [r.case, r.mode, r.method.upper(), num(r.stuck_hz, "{:.3f}"),
+             num(r.open_hz, "{:.3f}"),
              num(r.shift_pct, "{:+.3f}"), num(r.drop_pct, "{:+.3f}"),
-             num(100.0 * r.zeta_max, "{:.4f}") + ("" if r.converged else " (not all converged)"),
+             (num(100.0 * r.zeta_max, "{:.4f}") or "-")
+             + ("" if r.converged else " (not every amplitude converged)"),
              num(r.tip_at_max_mm, "{:.3g}")]
             for r in self.rows
         ]
-        return Table(f"Nonlinear modes at {CLAMPING_MPA} MPa clamping", header, rows)
+        return Table(f"Nonlinear modes at {CLAMPING_MPA} MPa clamping", header, rows,
+                     "stuck, open: the mode's frequency with the interface stuck and open; "
+                     "the frequency change over the backbone: at its largest amplitude "
+                     "against the stuck frequency; largest zeta: the largest damping ratio "
+                     "on the backbone, at the tip amplitude beside it. A dash: no open-"
+                     "interface mode matched this one.")
 
 
 def _reusable(path: Path, cfg_hash: str, method: str) -> bool:

@@ -164,7 +164,7 @@ TERMS: tuple[Term, ...] = (
          "The values of the two contact parameters the paper does not give at which the "
          "robustness stage repeats the quick studies, one parameter moved at a time: the "
          "normal penalty up to 0.1 E/h and the elastic slip up to 1 µm.",
-         (r"(?:contact-model )?band(?: points?)?", r"robustness(?: stage)?")),
+         (r"contact-model band", r"band points?", r"across the band", r"robustness stage")),
     Term("penalty", "normal penalty",
          "The normal stiffness of the contact per unit area, as a multiple of E/h (Young's "
          "modulus over the layer thickness); config key contact.penalty_scale.",

@@ -35,9 +35,10 @@ h1{font-size:1.6em}
 h2{font-size:1.3em;border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:2em}
 h3{font-size:1.1em}img{max-width:100%;height:auto;display:block;margin:.6em 0}
 table{border-collapse:collapse;margin:.8em 0;font-size:.9em}
-td,th{border:1px solid #bbb;padding:.25em .5em;text-align:right}th{background:#f0f0f0}
-td:first-child,th:first-child{text-align:left}.yes{color:#1a7f37;font-weight:bold}
-.no{color:#b3261e;font-weight:bold}.na{color:#777}figure{margin:1em 0}
+td,th{border:1px solid #bbb;padding:.25em .5em;text-align:left;vertical-align:top}
+th{background:#f0f0f0}td.n{text-align:right;white-space:nowrap}
+.yes{color:#1a7f37;font-weight:bold}.no{color:#b3261e;font-weight:bold}.na{color:#777}
+.warn{color:#9a6700;font-weight:bold}figure{margin:1em 0}
 figcaption{font-size:.9em;color:#444}pre{background:#f7f7f7;padding:.6em;overflow-x:auto;font-size:.8em}
 .grid{display:grid;grid-template-columns:repeat(auto-fill,minmax(320px,1fr));gap:.6em}
 a.term{color:inherit;text-decoration:underline dotted}p.note{font-size:.85em;color:#555}

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import html
 import math
+import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -90,7 +91,8 @@ class Table:
         lk = linker or _plain
         h = "".join(f"<th>{lk(html.escape(c))}</th>" for c in self.header)
         body = "".join(
-            "<tr>" + "".join(f"<td>{_html(c, lk)}</td>" for c in r) + "</tr>" for r in self.rows
+            "<tr>" + "".join(f"<td{_align(c)}>{_html(c, lk)}</td>" for c in r) + "</tr>"
+            for r in self.rows
         )
         head = f"<h{level}>{lk(html.escape(self.title))}</h{level}>" if self.title else ""
         note = f"<p class='note'>{lk(html.escape(self.note))}</p>" if self.note else ""
@@ -108,6 +110,15 @@ def cell_text(c: Cell) -> str:
     if isinstance(c, Detail):
         return f"{c.text} ({c.label}: {c.more})" if c.more else c.text
     return c
+
+
+#: a cell that is a number (with a unit, a percentage or a shift in parentheses), or a dash
+_NUMBER = re.compile(r"^(?:[-+]?\d[\d.]*(?:e[-+]?\d+)?%?(?: \([-+]?[\d.]+ %\))?|-)$")
+
+
+def _align(c: Cell) -> str:
+    """Numbers and dashes right-aligned, text left."""
+    return " class='n'" if c is None or (isinstance(c, str) and _NUMBER.match(c)) else ""
 
 
 def _html(c: Cell, lk: Linker = _plain) -> str:
@@ -234,8 +245,8 @@ def _percent(values: dict[str, float] | None) -> list[Cell]:
 
 
 #: a verdict word -> its css class in the report
-VERDICT_CSS = {AGREES: "yes", DIFFERS: "no", UNDECIDED: "na", DEPENDS_ON: "na",
-               INCOMPLETE_BAND: "na"}
+VERDICT_CSS = {AGREES: "yes", DIFFERS: "no", UNDECIDED: "warn", DEPENDS_ON: "warn",
+               INCOMPLETE_BAND: "warn"}
 
 
 def findings_table(findings: list[Finding], title: str = "") -> Table:
