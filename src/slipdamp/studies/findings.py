@@ -90,7 +90,7 @@ VERDICTS = (AGREES, DIFFERS, UNDECIDED, DEPENDS_ON, INCOMPLETE_BAND)
 NOT_ASSESSED = ("Measured at the nominal contact model only: the robustness stage (resolution "
                 "floors and contact-model band) did not run.")
 #: the reason of a conclusion the data cannot compute
-MISSING = "a value the finding needs is missing; the numbers beside it show which"
+MISSING = "a value the finding needs is missing"
 
 
 @dataclass(frozen=True)
@@ -195,7 +195,7 @@ def cof_checks(c: Comparison) -> list[Check]:
             "cof.slip_falls",
             "cof",
             "higher mu moves the interface from gross slip towards partial slip / sticking",
-            f"slip fraction of pair-steps {slip[0]:.4f} at mu = {mu[0]:g}, "
+            f"slip fraction {slip[0]:.4f} at mu = {mu[0]:g}, "
             f"{slip[-1]:.4f} at mu = {mu[-1]:g}",
             bool(slip[-1] < slip[0]),
             _diff(SLIP, dam[0].case, slip[0], dam[-1].case, slip[-1]),
@@ -211,8 +211,9 @@ def cof_checks(c: Comparison) -> list[Check]:
             "cof.eta_low_orders",
             "cof",
             "dissipation is dominated by the low-order components (eta_1, eta_2)",
-            "largest |eta_n| at n = "
-            + ", ".join(f"{n} (mu={x:g})" for n, x in zip(lead, mu, strict=True)),
+            (f"largest |eta_n| at n = {lead[0]} for every mu" if len(set(lead)) == 1
+             else "largest |eta_n| at n = "
+             + ", ".join(f"{n} (mu={x:g})" for n, x in zip(lead, mu, strict=True))),
             all(n <= 2 for n in lead),
             tuple(basis),
         )
@@ -464,7 +465,8 @@ def as_finding(check: Check, robustness: str = "", evidence: str = "", verdict: 
     was checked, or that the data cannot tell."""
     if not verdict:
         verdict = plain_verdict(check.conclusion)
-        reason = reason or (f"Our data cannot tell: {MISSING}." if check.conclusion is None
+        reason = reason or (f"Our data cannot tell: {MISSING}: {check.ours}."
+                            if check.conclusion is None
                             else NOT_ASSESSED)
     return Finding(check.study, check.paper, check.ours, check.conclusion, robustness, evidence,
                    verdict, reason)

@@ -335,7 +335,7 @@ def unresolved(item: Basis, study: str, res: Resolution) -> str | None:
 def why_unresolved(check: Check, res: Resolution) -> str | None:
     """The first reason a check's conclusion is not resolved (None: resolved)."""
     if check.conclusion is None:
-        return MISSING
+        return f"{MISSING}: {check.ours}"
     for item in check.basis:
         reason = unresolved(item, check.study, res)
         if reason is not None:
