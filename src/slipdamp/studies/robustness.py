@@ -335,7 +335,7 @@ def unresolved(item: Basis, study: str, res: Resolution) -> str | None:
 def why_unresolved(check: Check, res: Resolution) -> str | None:
     """The first reason a check's conclusion is not resolved (None: resolved)."""
     if check.conclusion is None:
-        return f"{MISSING}: {check.ours}"
+        return MISSING
     for item in check.basis:
         reason = unresolved(item, check.study, res)
         if reason is not None:
@@ -363,6 +363,11 @@ def _word(check: Check, reason: str | None) -> str:
     return "agrees" if check.conclusion else "differs"
 
 
+def _quoted(reason: str, check: Check) -> str:
+    """A missing value's reason with the numbers that show which one is missing."""
+    return f"{reason}: {check.ours}" if reason == MISSING else reason
+
+
 def _sentence(text: str) -> str:
     return text[:1].upper() + text[1:] + ("" if text.endswith(".") else ".")
 
@@ -384,7 +389,7 @@ def verdict(nominal: Check, points: dict[Point, Check | None], res: Resolution) 
     lines = [f"nominal contact model: {_word(nominal, reason)}: {nominal.ours}"]
     if reason is not None:
         return Verdict(UNDECIDABLE, "; ".join(lines), UNDECIDED,
-                       _sentence(f"at the nominal contact model {reason}"))
+                       _sentence(f"at the nominal contact model {_quoted(reason, nominal)}"))
     agreement = "agrees with the paper" if nominal.conclusion else "differs from the paper"
     changes: dict[str, list[str]] = {}
     said: list[str] = []
@@ -398,7 +403,7 @@ def verdict(nominal: Check, points: dict[Point, Check | None], res: Resolution) 
         lines.append(f"{p.label}: {_word(check, why)}: {check.ours}")
         if why is not None:
             changes.setdefault(p.parameter, []).append(f"cannot tell at {p.value:g}")
-            said.append(f"at {p.label} it cannot be told ({why})")
+            said.append(f"at {p.label} it cannot be told ({_quoted(why, check)})")
         elif check.conclusion != nominal.conclusion:
             word = "agrees" if check.conclusion else "differs"
             changes.setdefault(p.parameter, []).append(f"{word} at {p.value:g}")
