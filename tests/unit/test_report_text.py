@@ -28,7 +28,7 @@ from slipdamp.report import (
     write_report,
 )
 from slipdamp.report.glossary import BY_KEY, TERMS, Linker
-from slipdamp.report.tables import findings_table, tables_markdown
+from slipdamp.report.tables import findings_table, num, tables_markdown
 from slipdamp.studies import robustness as rb
 from slipdamp.studies.compare import Comparison, MetricRow, PeakRow, Separation
 from slipdamp.studies.findings import VERDICTS, all_checks, all_findings, table_1
@@ -240,3 +240,9 @@ def test_study_tables_have_indexed_columns_and_notes():
 def test_band_points_in_words(value, expected):
     assert rb.Point(rb.ELASTIC_SLIP, value, rb.BAND).label == expected
     assert rb.Point(rb.PENALTY, 0.1, rb.BAND).label == "normal penalty 0.1 E/h"
+
+
+def test_numbers_never_show_minus_zero_or_non_finite_values():
+    assert num(-1e-7, "{:+.3f}") == "+0.000" and num(-1e-7, "{:.3f}") == "0.000"
+    assert num(-0.0012, "{:+.3f}") == "-0.001" and num(-2e-9, "{:.3g}") == "-2e-09"
+    assert num(float("nan")) is None and num(float("inf")) is None and num(None) is None

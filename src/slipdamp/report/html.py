@@ -157,10 +157,12 @@ def _verification(ctx: ReportContext, lk: Linker) -> list[str]:
         p = num(v.peaks.get(m))
         diff = None if p is None else f"{100 * (v.peaks[m] / v.modes[m] - 1):+.3f} %"
         rows.append([m, f"{v.modes[m]:.2f}", num(v.peaks.get(m), "{:.2f}"), diff])
-    header = ["mode", "eigen-frequency (Hz)", "FRF peak of the sweep (Hz)", "difference"]
+    header = ["mode", "eigen-frequency (Hz)", "FRF peak of the sweep (Hz)",
+              "peak against eigen-frequency"]
     parts.append(Table("", header, rows, "The FRF peaks of the linear pristine beam's sweep "
-                       "against its eigen-frequencies: their difference is the analysis's "
-                       "frequency error. A dash: peak not found.").to_html(linker=lk))
+                       "against its eigen-frequencies: their difference is the frequency error "
+                       "of a swept-sine test of this length and rate. A dash: peak not "
+                       "found.").to_html(linker=lk))
     return parts
 
 

@@ -113,7 +113,7 @@ def cell_text(c: Cell) -> str:
 
 
 #: a cell that is a number (with a unit, a percentage or a shift in parentheses), or a dash
-_NUMBER = re.compile(r"^(?:[-+]?\d[\d.]*(?:e[-+]?\d+)?%?(?: \([-+]?[\d.]+ %\))?|-)$")
+_NUMBER = re.compile(r"^(?:[-+]?\d[\d.]*(?:e[-+]?\d+)? ?%?(?: \([-+]?[\d.]+ %\))?|-)$")
 
 
 def _align(c: Cell) -> str:
@@ -143,7 +143,10 @@ def num(x: float | None, fmt: str = "{:.4g}", scale: float = 1.0) -> str | None:
     """``x * scale`` formatted; None (a dash) for a missing or non-finite value."""
     if x is None or not math.isfinite(x):
         return None
-    return fmt.format(x * scale)
+    out = fmt.format(x * scale)
+    if out.startswith("-") and not any(d in "123456789" for d in out.split("e")[0]):
+        out = ("+" if "+" in fmt else "") + out[1:]  # a value that rounds to zero: no "-0.000"
+    return out
 
 
 #: what a dash means in a table of a study
