@@ -387,9 +387,6 @@ def verdict(nominal: Check, points: dict[Point, Check | None], res: Resolution) 
     """
     reason = why_unresolved(nominal, res)
     lines = [f"nominal contact model: {_word(nominal, reason)}: {nominal.ours}"]
-    if reason is not None:
-        return Verdict(UNDECIDABLE, "; ".join(lines), UNDECIDED,
-                       _sentence(f"at the nominal contact model {_quoted(reason, nominal)}"))
     agreement = "agrees with the paper" if nominal.conclusion else "differs from the paper"
     changes: dict[str, list[str]] = {}
     said: list[str] = []
@@ -409,6 +406,9 @@ def verdict(nominal: Check, points: dict[Point, Check | None], res: Resolution) 
             changes.setdefault(p.parameter, []).append(f"{word} at {p.value:g}")
             said.append(f"at {p.label} it {'agrees' if check.conclusion else 'differs'}")
     evidence = "; ".join(lines)
+    if reason is not None:  # the band points are evidence only: nothing to compare with
+        return Verdict(UNDECIDABLE, evidence, UNDECIDED,
+                       _sentence(f"at the nominal contact model {_quoted(reason, nominal)}"))
     if changes:
         what = "; ".join(f"{k}: {', '.join(v)}" for k, v in changes.items())
         return Verdict(DEPENDS.format(what), evidence, DEPENDS_ON,
