@@ -4,7 +4,7 @@ Every ``import`` and ``from ... import`` statement of every module under
 src/slipdamp is read from the source (those inside functions included) and
 resolved to the module it loads.  The layers, top to bottom::
 
-    cli -> jobs -> report -> figures, interop -> studies -> nonlinear
+    cli -> jobs -> report -> figures, interop -> studies -> measure -> nonlinear
         -> analysis, solver, modes -> record -> contact -> model, excitation -> config
         -> errors, io, provenance
 
@@ -29,6 +29,7 @@ RANK = {
     "figures": 6,
     "interop": 6,
     "studies": 5,
+    "measure": 4.6,
     "nonlinear": 4.5,
     "analysis": 4,
     "solver": 4,

@@ -29,6 +29,7 @@ last :data:`END_PERIODS` periods are left out, and so is the tail below
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import scipy.signal as sig
@@ -73,14 +74,80 @@ class RingDown:
         }
 
 
-def _analytic(x, fs, f_hz, band_ratio, n_pad, decay):
-    """Envelope and phase of x band-passed, with its backward continuation before t = 0:
-    x(-tau) = x(tau) exp(2 a tau), exact for x = e^(-a t) cos(omega t) released at rest."""
+def check_uniform_time(time: np.ndarray, name: str = "time") -> float:
+    """The sample rate (Hz) of a uniformly sampled, finite, increasing time axis.
+
+    Uniform means every sample lies within 1 % of a step of t_0 + i dt (so that
+    times printed with a few digits pass); InputError naming ``name`` otherwise.
+    """
+    t = np.asarray(time, float)
+    if t.ndim != 1 or t.size < 3:
+        raise InputError(name, f"needs at least 3 samples, got {t.size}")
+    if not np.all(np.isfinite(t)):
+        raise InputError(name, "contains NaN or infinite values")
+    if not np.all(np.diff(t) > 0):
+        raise InputError(name, "is not strictly increasing (unsorted or repeated times)")
+    dt = (t[-1] - t[0]) / (t.size - 1)
+    jitter = np.abs(t - (t[0] + dt * np.arange(t.size))).max()
+    if jitter > 0.01 * dt:
+        raise InputError(name, f"is not uniformly sampled (a sample lies {jitter / dt:.3g} "
+                         "steps off the uniform grid)")
+    return 1.0 / dt
+
+
+def analytic(x: np.ndarray, fs: float, f_hz: float, band_ratio: float = BAND_RATIO,
+             n_pad: int = 0, decay: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Envelope A (units of x) and unwrapped phase theta (rad) of x band-passed in
+    [f / r, f r] (zero-phase), x + i H[x] = A exp(i theta).
+
+    With ``n_pad`` > 0 the decay is first continued backward in time,
+    x(-tau) = x(tau) exp(2 a tau) (a = ``decay``, 1/s), exact for
+    x = e^(-a t) cos(omega t) released at rest, so that the filter's and the
+    transform's start-up transients stay before t = 0.
+    """
     tau = np.arange(n_pad, 0, -1) / fs
     xe = np.concatenate([x[n_pad:0:-1] * np.exp(2 * decay * tau), x])
     ye, _ = band_passed(xe - x.mean(), f_hz, fs, band_ratio)
     z = sig.hilbert(ye)[n_pad:]
     return np.abs(z), np.unwrap(np.angle(z))
+
+
+class WindowFits(NamedTuple):
+    """Straight-line fits of phase and log envelope over windows (arrays over windows)."""
+
+    time_s: np.ndarray  #: window centre (s)
+    envelope: np.ndarray  #: mean envelope (units of the signal)
+    omega: np.ndarray  #: d theta / dt (rad/s)
+    log_rate: np.ndarray  #: d ln A / dt (1/s)
+    omega_rate: np.ndarray  #: d omega / dt (rad/s^2), from a quadratic fit of the phase
+    omega_se: np.ndarray  #: standard error of omega (rad/s), residuals only
+    log_rate_se: np.ndarray  #: standard error of d ln A / dt (1/s), residuals only
+    log_residual: np.ndarray  #: rms of the log envelope about its line (-)
+
+
+def window_fits(t: np.ndarray, env: np.ndarray, theta: np.ndarray,
+                starts: np.ndarray, width) -> WindowFits:
+    """Fit theta = theta_0 + omega tau + omega' tau^2 / 2 and ln A = c + s tau over each
+    window [a, a + width) (tau from the window's centre; ``width`` in samples, one for
+    all windows or one per window): omega, s and their standard errors from the
+    residuals (least squares, as if the residuals were independent)."""
+    widths = np.broadcast_to(np.asarray(width, int), np.shape(starts))
+    out = np.empty((len(starts), 8))
+    for i, (a, m) in enumerate(zip(starts, widths, strict=True)):
+        seg = slice(a, a + m)
+        tt = t[seg] - t[seg].mean()
+        n = tt.size
+        sxx = float(tt @ tt)
+        w = np.polyfit(tt, theta[seg], 1)[0]
+        lg = np.log(env[seg])
+        rate, c0 = np.polyfit(tt, lg, 1)
+        quad = np.polyfit(tt, theta[seg], 2)
+        r_th = theta[seg] - np.polyval(quad, tt)
+        r_lg = lg - (c0 + rate * tt)
+        out[i] = (t[seg].mean(), env[seg].mean(), w, rate, 2 * quad[0],
+                  np.sqrt(r_th @ r_th / max(n - 3, 1) / sxx),
+                  np.sqrt(r_lg @ r_lg / max(n - 2, 1) / sxx), np.sqrt(np.mean(r_lg**2)))
+    return WindowFits(*out.T)
 
 
 def ring_down(time: np.ndarray, displacement: np.ndarray, mode: str, f_hz: float,
@@ -112,13 +179,13 @@ def ring_down(time: np.ndarray, displacement: np.ndarray, mode: str, f_hz: float
     x = np.asarray(displacement, float)
     if t.shape != x.shape or t.ndim != 1:
         raise InputError("displacement", f"shape {x.shape} differs from time's {t.shape}")
-    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(t))):
+    if not np.all(np.isfinite(x)):
         raise InputError("displacement", "contains NaN or infinite values")
+    fs = check_uniform_time(t)
     if not band_ratio > 1:
         raise InputError("band_ratio", f"must exceed 1, got {band_ratio}")
     if int(fit_periods) < 2:
         raise InputError("fit_periods", f"must be at least 2, got {fit_periods}")
-    fs = 1.0 / (t[1] - t[0])
     if not 0 < f_hz < 0.5 * fs / band_ratio:
         raise InputError("f_hz", f"{f_hz} Hz is not below the band's limit {0.5 * fs / band_ratio}")
     n_period = fs / f_hz
@@ -126,23 +193,17 @@ def ring_down(time: np.ndarray, displacement: np.ndarray, mode: str, f_hz: float
     first = int(np.ceil(skip_periods * n_period))
     last = t.size - int(np.ceil(END_PERIODS * n_period))
     if last - first < (fit_periods + 2) * n_period:
-        raise InputError("excitation.duration_s",
+        raise InputError("displacement",
                          f"the decay lasts too few periods of {f_hz:.4g} Hz to identify")
     decay = 0.0
     for _ in range(2):  # the continuation's growth rate a from a first pass without it
-        env, theta = _analytic(x, fs, f_hz, band_ratio, n_pad, decay)
+        env, theta = analytic(x, fs, f_hz, band_ratio, n_pad, decay)
         mid = slice(first + (last - first) // 4, last - (last - first) // 4)
         decay = max(0.0, -np.polyfit(t[mid], np.log(env[mid]), 1)[0])
     alive = np.flatnonzero(env[first:last] >= FLOOR * env[first])
     last = first + (int(alive[-1]) + 1 if alive.size else 0)
     width = int(round(fit_periods * n_period))
     starts = np.arange(first, last - width, max(1, int(round(n_period))))
-    out = np.empty((starts.size, 4))
-    for i, a in enumerate(starts):
-        seg = slice(a, a + width)
-        tt = t[seg] - t[seg].mean()
-        w = np.polyfit(tt, theta[seg], 1)[0]
-        decay = np.polyfit(tt, np.log(env[seg]), 1)[0]
-        out[i] = (t[seg].mean(), env[seg].mean(), w / (2 * np.pi), -decay / w)
-    return RingDown(mode=mode, time_s=out[:, 0], amplitude_mm=1e3 * out[:, 1],
-                    frequency_hz=out[:, 2], damping_ratio=out[:, 3])
+    w = window_fits(t, env, theta, starts, width)
+    return RingDown(mode=mode, time_s=w.time_s, amplitude_mm=1e3 * w.envelope,
+                    frequency_hz=w.omega / (2 * np.pi), damping_ratio=-w.log_rate / w.omega)

@@ -431,7 +431,10 @@ def ring_down_stage(rec: Record) -> RingDown | None:
         raise InputError("excitation.mode", f"{e.mode!r} is not among the record's modes")
     j = cols[0]
     share = rec.modal[:, j] * rec.modal_output[j]
-    return ring_down(rec.time, share, e.mode, float(rec.modal_frequency[j]), skip_periods=1)
+    try:
+        return ring_down(rec.time, share, e.mode, float(rec.modal_frequency[j]), skip_periods=1)
+    except InputError as exc:  # the record is too short: its duration is the key to change
+        raise InputError("excitation.duration_s", exc.reason) from None
 
 
 def order_stage(rec: Record, o: AnalysisOptions) -> tuple[OrderTrackingInfo, OrderWork] | None:
