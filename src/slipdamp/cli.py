@@ -531,6 +531,119 @@ def _parse_export(sub) -> None:
     p.set_defaults(func=cmd_export)
 
 
+def _float_list(text: str, flag: str, n: int | None = None) -> tuple[float, ...]:
+    """Comma-separated numbers of a flag (n of them when n is given); InputError naming it."""
+    try:
+        vals = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        raise InputError(flag, f"expected comma-separated numbers, got {text!r}") from None
+    if n is not None and len(vals) != n:
+        raise InputError(flag, f"expected {n} comma-separated numbers, got {text!r}")
+    return vals
+
+
+def _band(text: str | None) -> tuple[float, float] | None:
+    if text is None:
+        return None
+    try:
+        lo, hi = (float(v) for v in text.split(":"))
+    except ValueError:
+        raise InputError("--band", f"expected LO:HI in Hz, got {text!r}") from None
+    if not 0 < lo < hi:
+        raise InputError("--band", f"needs 0 < LO < HI, got {text!r}")
+    return lo, hi
+
+
+def cmd_identify(args) -> int:
+    from .jobs.identify import (
+        format_backbone,
+        ring_down_backbone,
+        stepped_sine_backbone,
+        write_backbone,
+    )
+
+    sensor = None if args.sensor_mm is None else _float_list(args.sensor_mm, "--sensor-mm", 3)
+    direction = None if args.direction is None else _float_list(args.direction, "--direction", 3)
+    try:
+        if args.method == "ring-down":
+            if len(args.files) != 1:
+                raise InputError("FILE", "ring-down reads one file")
+            b = ring_down_backbone(args.files[0], channel=args.channel, band_hz=_band(args.band),
+                                   mode=args.mode, sensor_mm=sensor, direction=direction)
+        else:
+            force = None if args.force_n is None else list(_float_list(args.force_n,
+                                                                       "--force-n"))
+            b = stepped_sine_backbone(args.files, force, mode=args.mode, sensor_mm=sensor,
+                                      direction=direction)
+    except InputError as exc:  # the library names its arguments; the CLI names its flags
+        flag = {"band_hz": "--band", "series": args.files[0], "time": args.files[0],
+                "frfs": "FILE", "frf": args.files[0]}.get(exc.where)
+        if flag is None:
+            raise
+        raise InputError(flag, exc.reason) from None
+    print(format_backbone(b))
+    for p in write_backbone(b, _out_dir(args.out)):
+        print(f"wrote {p}")
+    return 0
+
+
+def cmd_compare(args) -> int:
+    from .jobs.identify import compare_backbones, load_backbone
+
+    for f in args.files:  # every input read before anything is written
+        load_backbone(f)
+    result, written = compare_backbones(args.files, _out_dir(args.out))
+    for d in result["differences"]:
+        if d.get("overlap") is False:
+            print(f"{d['label']}: no amplitude in common with {result['reference']}")
+        else:
+            print(f"{d['label']} vs {result['reference']}: frequency within "
+                  f"{100 * d['max_abs_frequency_difference']:.3g} %, damping ratio within "
+                  f"{100 * d['max_abs_damping_difference']:.3g} % at "
+                  f"{len(d['amplitude_mm'])} common amplitudes")
+    for p in written:
+        print(f"wrote {p}")
+    return 0
+
+
+def _parse_identify(sub) -> None:
+    p = sub.add_parser(
+        "identify",
+        help="backbone (frequency, damping ratio against amplitude) of a measurement: "
+        "ring-down (a free decay) or stepped-sine (FRFs at several force levels)",
+    )
+    p.add_argument("method", choices=("ring-down", "stepped-sine"),
+                   help="ring-down: one free decay; stepped-sine: FRFs at several force levels")
+    p.add_argument("files", nargs="+", metavar="FILE",
+                   help="UFF 58 (.uff, .unv), CSV (.csv) or a slipdamp run directory")
+    p.add_argument("--channel", metavar="N|NAME",
+                   help="ring-down: the channel (number from 1, or name; default: the first "
+                   "response channel)")
+    p.add_argument("--band", metavar="LO:HI",
+                   help="ring-down: band-pass in Hz (default: around the spectrum's dominant "
+                   "peak)")
+    p.add_argument("--force-n", metavar="F1,F2,...",
+                   help="stepped-sine: the force amplitude (N) of each file's level")
+    p.add_argument("--mode", metavar="LABEL", help="label of the mode, written to the backbone")
+    p.add_argument("--sensor-mm", metavar="X,Y,Z",
+                   help="sensor point (mm), when the file does not give it")
+    p.add_argument("--direction", metavar="X,Y,Z",
+                   help="measuring direction, when the file does not give it")
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="output directory: backbone.json, backbone.csv, backbone.png")
+    p.set_defaults(func=cmd_identify)
+
+
+def _parse_compare(sub) -> None:
+    p = sub.add_parser("compare", help="overlay backbones (measured or computed) and write "
+                       "their differences to the first")
+    p.add_argument("files", nargs="+", metavar="BACKBONE.json",
+                   help="backbone.json files of identify or nlmodes; the first is the reference")
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="output directory: compare.json, compare.png")
+    p.set_defaults(func=cmd_compare)
+
+
 def _parse_study(sub) -> None:
     p = sub.add_parser("study", help="parametric study: run, compare, overlay the cases")
     p.add_argument("file", nargs="?", metavar="STUDY.toml", help="study file")
@@ -570,6 +683,8 @@ SUBCOMMANDS = (
     _parse_run,
     _parse_analyze,
     _parse_export,
+    _parse_identify,
+    _parse_compare,
     _parse_study,
     _parse_reproduce,
 )

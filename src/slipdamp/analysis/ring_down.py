@@ -125,12 +125,28 @@ class WindowFits(NamedTuple):
     log_residual: np.ndarray  #: rms of the log envelope about its line (-)
 
 
+def _slope_variance(r: np.ndarray, sxx: float, dof: int, lag: int) -> float:
+    """Variance of a least-squares slope from its residuals r: independent residuals
+    (lag 0), or Newey-West's long-run variance with Bartlett weights up to ``lag``
+    samples, sum_k (1 - k / (lag + 1)) C(k), for residuals correlated over that span."""
+    c0 = float(r @ r) / max(dof, 1)
+    if lag <= 0:
+        return c0 / sxx
+    n = r.size
+    m = min(lag, n - 1)
+    spec = np.fft.rfft(r, 2 * n)
+    acov = np.fft.irfft(np.abs(spec) ** 2)[: m + 1] / max(dof, 1)
+    weights = 1 - np.arange(1, m + 1) / (m + 1)
+    return max(c0 + 2 * float(weights @ acov[1:]), c0) / sxx
+
+
 def window_fits(t: np.ndarray, env: np.ndarray, theta: np.ndarray,
-                starts: np.ndarray, width) -> WindowFits:
+                starts: np.ndarray, width, correlation_lag: int = 0) -> WindowFits:
     """Fit theta = theta_0 + omega tau + omega' tau^2 / 2 and ln A = c + s tau over each
     window [a, a + width) (tau from the window's centre; ``width`` in samples, one for
     all windows or one per window): omega, s and their standard errors from the
-    residuals (least squares, as if the residuals were independent)."""
+    residuals, as if independent (``correlation_lag`` 0) or correlated over
+    ``correlation_lag`` samples (Newey-West)."""
     widths = np.broadcast_to(np.asarray(width, int), np.shape(starts))
     out = np.empty((len(starts), 8))
     for i, (a, m) in enumerate(zip(starts, widths, strict=True)):
@@ -145,8 +161,9 @@ def window_fits(t: np.ndarray, env: np.ndarray, theta: np.ndarray,
         r_th = theta[seg] - np.polyval(quad, tt)
         r_lg = lg - (c0 + rate * tt)
         out[i] = (t[seg].mean(), env[seg].mean(), w, rate, 2 * quad[0],
-                  np.sqrt(r_th @ r_th / max(n - 3, 1) / sxx),
-                  np.sqrt(r_lg @ r_lg / max(n - 2, 1) / sxx), np.sqrt(np.mean(r_lg**2)))
+                  np.sqrt(_slope_variance(r_th, sxx, n - 3, correlation_lag)),
+                  np.sqrt(_slope_variance(r_lg, sxx, n - 2, correlation_lag)),
+                  np.sqrt(np.mean(r_lg**2)))
     return WindowFits(*out.T)
 
 

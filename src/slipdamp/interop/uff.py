@@ -147,8 +147,11 @@ def uff_datasets(run_dir: Path) -> tuple[list[dict], tuple[str, ...], tuple[str,
     left_out: list[str] = []
     if (run_dir / "analysis.h5").is_file():
         a = analysis_file.read(run_dir / "analysis.h5", ["frf/frequency", "frf/H"])
-        sets.append(_frf(a["frf/frequency"], a["frf/H"], node, ref_dir, run_dir.name))
-        names.append("58 point FRF H1")
+        if np.isfinite(a["frf/H"]).any():
+            sets.append(_frf(a["frf/frequency"], a["frf/H"], node, ref_dir, run_dir.name))
+            names.append("58 point FRF H1")
+        else:  # a free decay has no force to divide by
+            left_out.append("the FRF (the run's analysis has none: a free decay is not forced)")
     else:
         left_out.append("the FRF (no analysis.h5: run `slipdamp analyze` to add it)")
     sets += _time_series(rec, node, ref_dir, run_dir.name)

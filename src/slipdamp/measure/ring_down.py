@@ -20,10 +20,12 @@ What a measurement adds, each choice taken from the data:
   amplitude changes by the same small fraction.
 * **Displacement amplitude.** A velocity or acceleration channel's envelope is
   divided by omega or omega^2 (the first harmonic), and its decay rate
-  corrected by k d ln omega / dt (k = 1, 2), so that every channel gives the
-  displacement backbone.
+  corrected by k d ln omega / dt (k = 1, 2; the derivative taken across the
+  windows' frequencies), so that every channel gives the displacement backbone.
 * **What is left out.** The in-band noise level is the median of the record's
-  Welch PSD (most lines hold no mode) times the band-pass's noise bandwidth,
+  Welch PSD next to the band (most lines there hold no mode; a velocity's or
+  acceleration's noise rises with frequency, so the whole spectrum's median
+  would not do) times the band-pass's noise bandwidth,
   and at least :data:`RESOLUTION` of the envelope's peak;
   windows whose envelope is below :data:`SNR_MIN` times the noise envelope
   are left out as noise.  Windows whose damping estimate scatters by more
@@ -31,8 +33,8 @@ What a measurement adds, each choice taken from the data:
   an excitation still acting) are left out too.  Both are reported as
   amplitude ranges in the backbone's notes, never as points.
 * **Uncertainty.** The standard errors of the two slopes from the fits'
-  residuals, inflated by sqrt(fs / (2 B)) for the correlation of band-limited
-  residuals over 1 / (2 B) (B the band's width in Hz).
+  residuals, with Newey-West's long-run variance over 4 / B samples' lag (B
+  the band's width in Hz): band-limited residuals are correlated over about 1 / B.
 """
 
 from __future__ import annotations
@@ -47,15 +49,17 @@ from ..errors import InputError
 from .types import DERIVATIVE_ORDER, Backbone, TimeSeries
 
 #: a fit window spans the periods over which the envelope falls by this fraction
-WINDOW_DROP = 0.2
+WINDOW_DROP = 0.4
 #: ... but at least this many periods (the phase fit needs a few)
 MIN_PERIODS = 4
 #: windows with an envelope below this times the in-band noise envelope are left out
 SNR_MIN = 10.0
 #: windows whose damping ratio's standard deviation exceeds this fraction are left out
-MAX_RELATIVE_SD = 0.03
+MAX_RELATIVE_SD = 0.02
 #: the envelope must fall at least this fraction over the analysed record to be a decay
 MIN_DECAY = 0.2
+#: the noise is measured on either side of the band, out to this factor beyond its edges
+NOISE_SPAN = 4.0
 #: the smallest envelope analysed, relative to its peak: a 24-bit acquisition resolves
 #: about 1e-7 of its full scale, so a record's own noise lies above this
 RESOLUTION = 1e-6
@@ -91,8 +95,14 @@ def filter_settling_samples(f_hz: float, band_ratio: float, fs: float) -> int:
 
 def _noise_envelope(x: np.ndarray, fs: float, f_hz: float, band_ratio: float) -> float:
     """RMS envelope (units of x) of the record's noise inside the band: the median of the
-    Welch PSD (one-sided) times the filter's equivalent noise bandwidth, times sqrt 2."""
+    Welch PSD (one-sided) on either side of the band, up to NOISE_SPAN times beyond its
+    edges (the whole spectrum if that holds fewer than 8 lines), times the filter's
+    equivalent noise bandwidth, times sqrt 2."""
     f, p = sig.welch(x - x.mean(), fs=fs, nperseg=min(x.size, 4096))
+    lo, hi = f_hz / band_ratio, f_hz * band_ratio
+    near = ((f >= lo / NOISE_SPAN) & (f < lo)) | ((f > hi) & (f <= hi * NOISE_SPAN))
+    if near.sum() >= 8:  # the noise next to the band: coloured noise (a derivative's) too
+        p = p[near]
     sos = sig.butter(BAND_ORDER, [f_hz / band_ratio, f_hz * band_ratio], btype="band", fs=fs,
                      output="sos")
     _, h = sig.sosfreqz(sos, worN=8192, fs=fs)
@@ -210,13 +220,25 @@ def identify_ring_down(series: TimeSeries, band_hz: tuple[float, float] | None =
                          f"(the envelope falls {100 * drop:.0f} % over the analysed record, "
                          f"{SNR_MIN:g} x above the noise, needs {100 * MIN_DECAY:.0f} %)")
     starts, widths = adaptive_windows(env, first, x.size - settle, n_period)
-    w = window_fits(t, env, theta, starts, widths)
+    # residuals of band-limited signals stay correlated over about 1 / B; four times that
+    # is the Newey-West lag
+    lag = int(np.ceil(4 * fs / (f0 * (ratio - 1 / ratio))))
+    w = window_fits(t, env, theta, starts, widths, correlation_lag=lag)
     k = DERIVATIVE_ORDER[series.quantity]
-    rate_x = w.log_rate - k * w.omega_rate / w.omega
+    # d ln omega / dt across the windows (each omega from a whole window: smoother than a
+    # quadratic term within one)
+    omega_rate = np.gradient(w.omega, w.time_s) if w.omega.size > 1 else np.zeros(1)
+    rate_x = w.log_rate - k * omega_rate / w.omega
     zeta = -rate_x / w.omega
-    inflate = np.sqrt(fs / (2 * f0 * (ratio - 1 / ratio)))
-    zeta_sd = inflate * w.log_rate_se / w.omega
-    f_sd = inflate * w.omega_se / (2 * np.pi)
+    # the noise's share, from the in-band noise level: the log envelope scatters by
+    # sigma_l = noise / (sqrt 2 A) per independent sample, 1 / B apart, and a slope over a
+    # window of T has a variance 12 sigma_l^2 / (B T^3); the phase likewise
+    bw = f0 * (ratio - 1 / ratio)
+    T = widths / fs
+    sigma_l = noise / (np.sqrt(2) * w.envelope)
+    rate_sd = np.sqrt(12 * sigma_l**2 / (bw * T**3))
+    zeta_sd = np.hypot(rate_sd, w.log_rate_se) / w.omega
+    f_sd = np.hypot(rate_sd, w.omega_se) / (2 * np.pi)
     amp_mm = 1e3 * w.envelope / w.omega**k
     noisy = w.envelope < SNR_MIN * noise
     scattered = ~noisy & ~(zeta_sd <= MAX_RELATIVE_SD * np.abs(zeta))
