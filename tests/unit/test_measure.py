@@ -177,17 +177,15 @@ FORCES = (0.002, 0.02, 0.1, 0.5, 2.0, 10.0)  # N: 0.016 to 16 mm
 
 def snm_frf(force_n: float, f_hz: np.ndarray) -> np.ndarray:
     """Receptance X/F (m/N) of the single-nonlinear-mode model at each line."""
+    def D(a_mm, W):
+        w = omega_of(a_mm)
+        return w**2 - W**2 + 2j * zeta_of(a_mm) * w * W
+
     out = np.empty(f_hz.size, complex)
-    for i, f in enumerate(f_hz):
-        W = 2 * np.pi * f
-
-        def D(a_mm):
-            w = omega_of(a_mm)
-            return w**2 - W**2 + 2j * zeta_of(a_mm) * w * W
-
-        a_mm = brentq(lambda a: a * abs(D(a)) - 1e3 * A_MODAL * force_n, 0.0, 1e4,
+    for i, W in enumerate(2 * np.pi * f_hz):
+        a_mm = brentq(lambda a, W=W: a * abs(D(a, W)) - 1e3 * A_MODAL * force_n, 0.0, 1e4,
                       xtol=1e-14, rtol=1e-14)
-        out[i] = A_MODAL / D(a_mm)
+        out[i] = A_MODAL / D(a_mm, W)
     return out
 
 
