@@ -25,16 +25,19 @@ What a measurement adds, each choice taken from the data:
 * **What is left out.** The in-band noise level is the median of the record's
   Welch PSD next to the band (most lines there hold no mode; a velocity's or
   acceleration's noise rises with frequency, so the whole spectrum's median
-  would not do) times the band-pass's noise bandwidth,
-  and at least :data:`RESOLUTION` of the envelope's peak;
-  windows whose envelope is below :data:`SNR_MIN` times the noise envelope
-  are left out as noise.  Windows whose damping estimate scatters by more
-  than :data:`MAX_RELATIVE_SD` of its value (a neighbouring mode's beat or
-  an excitation still acting) are left out too.  Both are reported as
-  amplitude ranges in the backbone's notes, never as points.
-* **Uncertainty.** The standard errors of the two slopes from the fits'
-  residuals, with Newey-West's long-run variance over 4 / B samples' lag (B
-  the band's width in Hz): band-limited residuals are correlated over about 1 / B.
+  would not do) times the band-pass's noise bandwidth, and at least
+  :data:`RESOLUTION` of the envelope's peak.  Windows whose envelope falls
+  anywhere below :data:`SNR_MIN` times the noise envelope, or whose frequency
+  leaves the band, are left out as noise; windows whose damping ratio has a
+  standard deviation above :data:`MAX_RELATIVE_SD` of its value (a
+  neighbouring mode's beat, an excitation still acting) are left out too.
+  Both are reported as amplitude ranges in the backbone's notes, never as points.
+* **Uncertainty.** Per window, the standard deviation of the log envelope's slope
+  has two parts added in quadrature: the fit's residuals (Newey-West's long-run
+  variance over a lag of 4 / B, B the band's width in Hz: band-limited residuals
+  stay correlated over about 1 / B), and the noise's share, 12 sigma_l^2 / (B T^3)
+  for a window of T seconds with the log envelope scattering by
+  sigma_l = noise / (sqrt 2 A) per independent sample; the phase's slope likewise.
 """
 
 from __future__ import annotations
@@ -121,17 +124,19 @@ def adaptive_windows(env: np.ndarray, first: int, last: int,
                      n_period: float) -> tuple[np.ndarray, np.ndarray]:
     """Fit windows over samples [first, last): each spans the time in which the envelope
     (smoothed over one period, made non-increasing) falls by WINDOW_DROP, at least
-    MIN_PERIODS periods; each starts half a window after the previous one."""
+    MIN_PERIODS periods and at most half the span; each starts half a window after the
+    previous one."""
     m = max(1, int(round(n_period)))
     smooth = uniform_filter1d(env[first:last], m, mode="nearest")
     neg = -np.minimum.accumulate(smooth)  # non-decreasing
     min_width = int(np.ceil(MIN_PERIODS * n_period))
+    max_width = max(min_width, neg.size // 2)  # two windows at least in a short record
     starts, widths = [], []
     s = 0
     while True:
         end = int(np.searchsorted(neg, -(1 - WINDOW_DROP) * -neg[s]))
-        width = max(end - s, min_width)
-        if end >= neg.size or s + width > neg.size:  # the envelope no longer falls by that
+        width = min(max(end - s, min_width), max_width)
+        if s + width > neg.size:
             break
         starts.append(first + s)
         widths.append(width)
@@ -237,10 +242,13 @@ def identify_ring_down(series: TimeSeries, band_hz: tuple[float, float] | None =
     T = widths / fs
     sigma_l = noise / (np.sqrt(2) * w.envelope)
     rate_sd = np.sqrt(12 * sigma_l**2 / (bw * T**3))
-    zeta_sd = np.hypot(rate_sd, w.log_rate_se) / w.omega
+    zeta_sd = np.hypot(rate_sd, w.log_rate_se) / np.abs(w.omega)
     f_sd = np.hypot(rate_sd, w.omega_se) / (2 * np.pi)
     amp_mm = 1e3 * w.envelope / w.omega**k
-    noisy = w.envelope < SNR_MIN * noise
+    # a window counts as noise if any of it does (its smallest envelope is the test)
+    lowest = np.array([env[a:a + m].min() for a, m in zip(starts, widths, strict=True)])
+    in_band = (w.omega > 2 * np.pi * f0 / ratio) & (w.omega < 2 * np.pi * f0 * ratio)
+    noisy = (lowest < SNR_MIN * noise) | ~in_band
     scattered = ~noisy & ~(zeta_sd <= MAX_RELATIVE_SD * np.abs(zeta))
     keep = ~noisy & ~scattered
     notes = []
