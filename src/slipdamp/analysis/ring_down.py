@@ -32,6 +32,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
+import scipy.fft
 import scipy.signal as sig
 
 from ..errors import InputError
@@ -134,8 +135,8 @@ def _slope_variance(r: np.ndarray, sxx: float, dof: int, lag: int) -> float:
         return c0 / sxx
     n = r.size
     m = min(lag, n - 1)
-    spec = np.fft.rfft(r, 2 * n)
-    acov = np.fft.irfft(np.abs(spec) ** 2)[: m + 1] / max(dof, 1)
+    size = scipy.fft.next_fast_len(n + m, real=True)
+    acov = scipy.fft.irfft(np.abs(scipy.fft.rfft(r, size)) ** 2, size)[: m + 1] / max(dof, 1)
     weights = 1 - np.arange(1, m + 1) / (m + 1)
     return max(c0 + 2 * float(weights @ acov[1:]), c0) / sxx
 

@@ -7,8 +7,8 @@ ln A over windows, omega = d theta / dt and zeta = -(d ln A_x / dt) / omega.
 What a measurement adds, each choice taken from the data:
 
 * **Band.** Given, or [f / r, f r] (r = analysis.modal_damping.BAND_RATIO)
-  around the dominant peak of the record's spectrum (Hann window, the peak
-  refined by a parabola through the log magnitudes).
+  around the dominant peak of the record's spectrum (no window: a decay is
+  its own; the peak refined by a parabola through the log magnitudes).
 * **Start and end.** The decay starts at the band-passed envelope's maximum (an
   impact, a release, a shaker cut-off); the first and last samples over which
   the band-pass filter's impulse response exceeds 1e-3 of its peak
@@ -71,10 +71,12 @@ SETTLED = 1e-3
 
 
 def dominant_frequency(x: np.ndarray, fs: float, f_min_hz: float = 0.0) -> float:
-    """Frequency (Hz) of the largest peak of |rfft(x Hann)| above ``f_min_hz``, refined
-    by a parabola through the log magnitudes of the peak line and its neighbours."""
+    """Frequency (Hz) of the largest peak of |rfft(x)| above ``f_min_hz``, refined by a
+    parabola through the log magnitudes of the peak line and its neighbours.  No window:
+    a free decay is its own (a Hann window would weigh its start, where the mode is, by
+    almost nothing in a record that goes on into the noise)."""
     n = x.size
-    X = np.abs(np.fft.rfft((x - x.mean()) * np.hanning(n)))
+    X = np.abs(np.fft.rfft(x - x.mean()))
     f = np.fft.rfftfreq(n, 1.0 / fs)
     lo = max(2, int(np.searchsorted(f, f_min_hz)))
     if lo >= X.size - 1:
@@ -224,7 +226,10 @@ def identify_ring_down(series: TimeSeries, band_hz: tuple[float, float] | None =
         raise InputError("series", f"{series.name!r}: no decay above the noise "
                          f"(the envelope falls {100 * drop:.0f} % over the analysed record, "
                          f"{SNR_MIN:g} x above the noise, needs {100 * MIN_DECAY:.0f} %)")
-    starts, widths = adaptive_windows(env, first, x.size - settle, n_period)
+    # the windows cover the decay above the noise and a little beyond (what is left out
+    # there is reported), not a long tail of noise
+    end = min(x.size - settle, top + (top - first) // 10 + int(2 * MIN_PERIODS * n_period))
+    starts, widths = adaptive_windows(env, first, end, n_period)
     # residuals of band-limited signals stay correlated over about 1 / B; four times that
     # is the Newey-West lag
     lag = int(np.ceil(4 * fs / (f0 * (ratio - 1 / ratio))))
