@@ -18,7 +18,7 @@ from scipy.optimize import brentq
 from slipdamp.errors import InputError
 from slipdamp.measure import (
     FRF,
-    Backbone,
+    SensorBackbone,
     TimeSeries,
     identify_ring_down,
     identify_stepped_sine,
@@ -74,7 +74,7 @@ def decay(a0_mm=10.0, duration=30.0, snr_db=40.0, seed=1, extras=True):
     return t, out
 
 
-def _middle(b: Backbone, fraction=0.8):
+def _middle(b: SensorBackbone, fraction=0.8):
     """The points over the middle ``fraction`` of the backbone's log-amplitude range."""
     la = np.log(b.amplitude_mm)
     lo, hi = la.min(), la.max()
@@ -308,11 +308,11 @@ def test_csv_time_series_and_frf_levels(tmp_path):
 
 
 def test_backbone_json_round_trip_and_nlmodes_backbones():
-    b = Backbone("ring-down", np.array([1.0, 0.5]), np.array([40.0, 40.1]),
+    b = SensorBackbone("ring-down", np.array([1.0, 0.5]), np.array([40.0, 40.1]),
                  np.array([0.01, 0.02]), frequency_sd_hz=np.array([0.1, 0.2]), mode="B1",
                  sensor_mm=(300.0, 30.0, 6.0), extra={"band_hz": [32.0, 50.0]})
     d = b.to_json()
-    back = Backbone.from_json(d)
+    back = SensorBackbone.from_json(d)
     np.testing.assert_array_equal(back.amplitude_mm, b.amplitude_mm)
     assert back.mode == "B1" and back.sensor_mm == (300.0, 30.0, 6.0)
     assert back.extra["band_hz"] == [32.0, 50.0]
@@ -320,5 +320,5 @@ def test_backbone_json_round_trip_and_nlmodes_backbones():
     computed = {"mode": "B1", "method": "epmc", "tip_amplitude_mm": [0.1, 1.0, 2.0],
                 "frequency_hz": [54.0, 53.9, 53.8], "damping_ratio": [1e-4, 1e-3, 2e-3],
                 "converged": [True, False, True]}
-    c = Backbone.from_json(computed)
+    c = SensorBackbone.from_json(computed)
     np.testing.assert_array_equal(c.amplitude_mm, [0.1, 2.0])  # the unconverged level left out

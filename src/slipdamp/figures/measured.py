@@ -23,7 +23,7 @@ def plot_backbones(curves: list[tuple[str, object]], path, title: str = "") -> l
 
     Parameters
     ----------
-    curves : list of (label, Backbone)
+    curves : list of (label, SensorBackbone)
         Each backbone's ``amplitude_mm`` (mm), ``frequency_hz`` (Hz), ``damping_ratio``
         (-) and optional ``frequency_sd_hz``, ``damping_ratio_sd``.
     path : str or Path

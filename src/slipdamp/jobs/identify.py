@@ -3,7 +3,7 @@ side by side.
 
 identify writes, once every input has been read and checked:
 
-* ``DIR/backbone.json``: the Backbone (measure/types.py; the keys of nlmodes'
+* ``DIR/backbone.json``: the SensorBackbone (measure/types.py; the keys of nlmodes'
   backbone.json where they apply: mode, method, amplitude_mm, frequency_hz,
   damping_ratio, per point frequency_sd_hz and damping_ratio_sd, sensor_mm,
   direction, source, notes, and the method's own values);
@@ -27,7 +27,7 @@ from ..figures.measured import plot_backbones
 from ..io import write_json, write_text
 from ..measure import (
     FRF,
-    Backbone,
+    SensorBackbone,
     TimeSeries,
     identify_ring_down,
     identify_stepped_sine,
@@ -41,7 +41,7 @@ COMPARE_POINTS = 20
 
 def ring_down_backbone(path: str | Path, channel: str | None = None,
                        band_hz: tuple[float, float] | None = None, mode: str | None = None,
-                       sensor_mm=None, direction=None) -> Backbone:
+                       sensor_mm=None, direction=None) -> SensorBackbone:
     """The ring-down backbone of one channel of a measurement file (InputError on bad input)."""
     items = read_measurement(path)
     series = select_channel(items, channel, TimeSeries, where="--channel")
@@ -50,7 +50,8 @@ def ring_down_backbone(path: str | Path, channel: str | None = None,
 
 
 def stepped_sine_backbone(paths: list[str | Path], force_n: list[float] | None,
-                          mode: str | None = None, sensor_mm=None, direction=None) -> Backbone:
+                          mode: str | None = None, sensor_mm=None,
+                          direction=None) -> SensorBackbone:
     """The stepped-sine backbone of FRFs at several force levels: one file per level
     (``force_n`` one per file) or one file whose FRFs carry their levels."""
     frfs: list[FRF] = []
@@ -74,7 +75,7 @@ def stepped_sine_backbone(paths: list[str | Path], force_n: list[float] | None,
     return identify_stepped_sine(frfs, mode=mode, sensor_mm=sensor_mm, direction=direction)
 
 
-def write_backbone(b: Backbone, out_dir: Path, title: str = "") -> list[Path]:
+def write_backbone(b: SensorBackbone, out_dir: Path, title: str = "") -> list[Path]:
     """Write backbone.json, backbone.csv and backbone.png; return the paths written."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -86,7 +87,7 @@ def write_backbone(b: Backbone, out_dir: Path, title: str = "") -> list[Path]:
     return written
 
 
-def format_backbone(b: Backbone) -> str:
+def format_backbone(b: SensorBackbone) -> str:
     """The backbone as a table for the command line."""
     head = f"{'amplitude [mm]':>15} {'f [Hz]':>11} {'sd [Hz]':>9} {'zeta [%]':>9} {'sd [%]':>8}"
     lines = [head, "-" * len(head)]
@@ -106,14 +107,15 @@ def format_backbone(b: Backbone) -> str:
 # -- compare ---------------------------------------------------------------------------
 
 
-def load_backbone(path: str | Path) -> Backbone:
-    """A backbone.json (from identify or nlmodes) as a Backbone (InputError naming the file)."""
+def load_backbone(path: str | Path) -> SensorBackbone:
+    """A backbone.json (from identify or nlmodes) as a SensorBackbone (InputError naming
+    the file)."""
     path = Path(path)
     if not path.is_file():
         raise InputError(str(path), "no such file")
     try:
         d = json.loads(path.read_text())
-        return Backbone.from_json(d, source=str(path))
+        return SensorBackbone.from_json(d, source=str(path))
     except (json.JSONDecodeError, UnicodeDecodeError):
         raise InputError(str(path), "not a JSON file") from None
     except (KeyError, TypeError, ValueError) as exc:
@@ -121,7 +123,7 @@ def load_backbone(path: str | Path) -> Backbone:
 
 
 @dataclass(frozen=True)
-class Difference:
+class BackboneDifference:
     """One backbone against the reference at common amplitudes (compare.json entry)."""
 
     label: str
@@ -137,13 +139,13 @@ class Difference:
                 "max_abs_damping_difference": max(map(abs, self.damping_difference))}
 
 
-def _sorted(b: Backbone):
+def _sorted(b: SensorBackbone):
     order = np.argsort(b.amplitude_mm)
     return (np.log(b.amplitude_mm[order]), b.frequency_hz[order], b.damping_ratio[order])
 
 
-def backbone_difference(ref: Backbone, other: Backbone, label: str,
-                        n: int = COMPARE_POINTS) -> Difference | None:
+def backbone_difference(ref: SensorBackbone, other: SensorBackbone, label: str,
+                        n: int = COMPARE_POINTS) -> BackboneDifference | None:
     """``other`` against ``ref`` at n log-spaced amplitudes of their common range (linear
     interpolation in log amplitude); None when the ranges do not overlap."""
     la, fa, za = _sorted(ref)
@@ -154,7 +156,7 @@ def backbone_difference(ref: Backbone, other: Backbone, label: str,
     grid = np.linspace(lo, hi, n)
     df = np.interp(grid, lb, fb) / np.interp(grid, la, fa) - 1
     dz = np.interp(grid, lb, zb) / np.interp(grid, la, za) - 1
-    return Difference(label, np.exp(grid).tolist(), df.tolist(), dz.tolist())
+    return BackboneDifference(label, np.exp(grid).tolist(), df.tolist(), dz.tolist())
 
 
 def compare_backbones(paths: list[str | Path], out_dir: Path) -> tuple[dict, list[Path]]:

@@ -16,12 +16,12 @@ from .csv_file import read_csv
 from .read import read_measurement, select_channel
 from .ring_down import identify_ring_down
 from .stepped_sine import identify_stepped_sine, phase_resonance, sdof_fit
-from .types import FRF, Backbone, TimeSeries
+from .types import FRF, SensorBackbone, TimeSeries
 from .uff_file import read_uff
 
 __all__ = [
     "FRF",
-    "Backbone",
+    "SensorBackbone",
     "TimeSeries",
     "identify_ring_down",
     "identify_stepped_sine",

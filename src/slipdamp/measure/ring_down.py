@@ -1,4 +1,4 @@
-"""Backbone of a measured free decay: frequency and damping ratio against amplitude.
+"""SensorBackbone of a measured free decay: frequency and damping ratio against amplitude.
 
 The signal processing is analysis/ring_down.py's (one implementation for a
 simulated and a measured decay): a zero-phase Butterworth band-pass around the
@@ -49,7 +49,7 @@ from scipy.ndimage import uniform_filter1d
 from ..analysis.modal_damping import BAND_ORDER, BAND_RATIO
 from ..analysis.ring_down import analytic, check_uniform_time, window_fits
 from ..errors import InputError
-from .types import DERIVATIVE_ORDER, Backbone, TimeSeries
+from .types import DERIVATIVE_ORDER, SensorBackbone, TimeSeries
 
 #: a fit window spans the periods over which the envelope falls by this fraction
 WINDOW_DROP = 0.4
@@ -154,7 +154,7 @@ def _ranges(mask: np.ndarray, amplitude_mm: np.ndarray) -> str:
 def identify_ring_down(series: TimeSeries, band_hz: tuple[float, float] | None = None,
                        mode: str | None = None,
                        sensor_mm: tuple[float, float, float] | None = None,
-                       direction: tuple[float, float, float] | None = None) -> Backbone:
+                       direction: tuple[float, float, float] | None = None) -> SensorBackbone:
     """Frequency and damping ratio against displacement amplitude of a measured free decay.
 
     Parameters
@@ -171,7 +171,7 @@ def identify_ring_down(series: TimeSeries, band_hz: tuple[float, float] | None =
 
     Returns
     -------
-    Backbone
+    SensorBackbone
         ``method`` "ring-down", one point per kept window, in time order (amplitude
         falling), with standard deviations; ``notes`` say what was left out.
 
@@ -268,7 +268,7 @@ def identify_ring_down(series: TimeSeries, band_hz: tuple[float, float] | None =
         raise InputError("series", f"{series.name!r}: no window above the noise with a "
                          "damping estimate of less than "
                          f"{100 * MAX_RELATIVE_SD:g} % scatter")
-    return Backbone(
+    return SensorBackbone(
         method="ring-down",
         amplitude_mm=amp_mm[keep],
         frequency_hz=w.omega[keep] / (2 * np.pi),

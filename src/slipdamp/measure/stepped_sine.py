@@ -1,4 +1,4 @@
-"""Backbone from stepped-sine FRFs at several force levels.
+"""SensorBackbone from stepped-sine FRFs at several force levels.
 
 Near an isolated mode the response at the sensor to a force F at frequency
 Omega is, in the single-nonlinear-mode picture (the mode's shape does not
@@ -33,7 +33,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..errors import InputError
-from .types import FRF, Backbone
+from .types import FRF, SensorBackbone
 
 #: the rational-fraction fit covers this many half-power bandwidths around the peak
 FIT_BAND = 3.0
@@ -106,7 +106,7 @@ def phase_resonance(frequency_hz: np.ndarray, receptance: np.ndarray) -> PhaseRe
 
 
 def identify_stepped_sine(frfs: list[FRF], mode: str | None = None,
-                          sensor_mm=None, direction=None) -> Backbone:
+                          sensor_mm=None, direction=None) -> SensorBackbone:
     """The backbone of stepped-sine FRFs, one per force level (module docstring).
 
     Parameters
@@ -120,7 +120,7 @@ def identify_stepped_sine(frfs: list[FRF], mode: str | None = None,
 
     Returns
     -------
-    Backbone
+    SensorBackbone
         ``method`` "stepped-sine" (phase resonance with the lowest level's modal
         constant), one point per level in rising force; ``extra["equivalent_linear"]``
         holds the per-level SDOF fits (amplitude_mm, frequency_hz, damping_ratio).
@@ -157,7 +157,7 @@ def identify_stepped_sine(frfs: list[FRF], mode: str | None = None,
     x = F * np.array([r[1].amplitude for r in rows])
     zeta = np.abs(A) * F / (2 * omega**2 * x)
     first = frfs[0]
-    return Backbone(
+    return SensorBackbone(
         method="stepped-sine",
         amplitude_mm=1e3 * x,
         frequency_hz=omega / (2 * np.pi),

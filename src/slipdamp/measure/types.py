@@ -2,7 +2,7 @@
 
 Every quantity is in SI units once read (the readers convert): time in s,
 frequency in Hz, displacement in m, velocity in m/s, acceleration in m/s^2,
-force in N.  A :class:`Backbone` is the common currency of measured and
+force in N.  A :class:`SensorBackbone` is the common currency of measured and
 computed nonlinear modes: frequency and damping ratio against the
 first-harmonic displacement amplitude at a sensor point (mm), the keys of
 ``slipdamp nlmodes``' backbone.json where they apply.
@@ -106,7 +106,7 @@ def _list(a) -> list | None:
 
 
 @dataclass(frozen=True)
-class Backbone:
+class SensorBackbone:
     """Frequency and damping ratio of one mode against its amplitude at a sensor.
 
     Attributes
@@ -178,7 +178,7 @@ class Backbone:
         return "\n".join(rows) + "\n"
 
     @classmethod
-    def from_json(cls, d: dict, source: str = "") -> Backbone:
+    def from_json(cls, d: dict, source: str = "") -> SensorBackbone:
         """A backbone from a backbone.json dictionary, measured or computed.
 
         The amplitude is ``amplitude_mm`` (the sensor's), else nlmodes'
