@@ -223,25 +223,8 @@ def cmd_export_inp(args) -> int:
     return 0
 
 
-#: summary keys ``slipdamp run`` prints
-RUN_KEYS = (
-    "n_dofs",
-    "n_contact_pairs",
-    "dt_s",
-    "n_steps",
-    "t_end_s",
-    "integration_wall_time_s",
-    "us_per_step",
-    "fde_j",
-    "afdp_w",
-    "energy_balance_error",
-    "fraction_open",
-    "fraction_stick",
-    "fraction_slip",
-)
-
-
 def cmd_run(args) -> int:
+    from .jobs.console import run_text
     from .jobs.run import check_out_dir, run
 
     cfg = _config(args)
@@ -251,14 +234,9 @@ def cmd_run(args) -> int:
     check_out_dir(out, args.resume, args.overwrite)
     outcome = run(cfg, out, resume=args.resume, overwrite=args.overwrite, progress=not args.quiet,
                   figures=not args.no_figures)
-    summary = outcome.summary
-    for k in RUN_KEYS:
-        print(f"{k:>24}: {summary[k]}")
+    print(run_text(outcome.summary))
     if outcome.analysis_error:
         print(f"warning: analysis skipped: {outcome.analysis_error}", file=sys.stderr)
-    elif summary.get("eta_n") is not None:
-        print(f"{'f1_hz':>24}: {summary['f1_hz']}")
-        print(f"{'eta_n':>24}: " + " ".join(f"{v:.3g}" for v in summary["eta_n"]))
     written = ", ".join(f"{out}/{name}" for name in outcome.written)
     print(f"wrote {written}")
     return 0
@@ -267,20 +245,14 @@ def cmd_run(args) -> int:
 def cmd_analyze(args) -> int:
     from .analysis import AnalysisOptions
     from .jobs.analyze import analyze
+    from .jobs.console import analysis_text
 
     run_dir = Path(args.dir)
     if not run_dir.is_dir():
         raise InputError(str(run_dir), "not a directory")
     opts = AnalysisOptions(estimator=args.estimator, window=args.window, pair=args.pair)
     a = analyze(run_dir, args.pristine, opts, figures=not args.no_figures)
-    peaks = ", ".join(f"{k} {v:.2f} Hz" for k, v in a.frf_peaks_hz.items())
-    print(f"{'f1_hz':>24}: {a.f1_hz:.3f} ({a.f1_source})")
-    print(f"{'frf_peaks':>24}: {peaks}")
-    print(f"{'afdp_w':>24}: {a.afdp_w:.4g}")
-    print(f"{'se_rms_1':>24}: {a.se_rms_1:.4g}")
-    print(f"{'eta_n':>24}: " + " ".join(f"{v:.3g}" for v in a.eta_n))
-    if a.nse is not None:
-        print(f"{'nse':>24}: {a.nse:.4f}")
+    print(analysis_text(a))
     print(
         f"wrote {run_dir / 'analysis.json'}"
         + ("" if args.no_figures else f" and {run_dir / 'figures'}/")

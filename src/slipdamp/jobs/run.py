@@ -88,15 +88,24 @@ class _Signals:
             signal.signal(s, h)
 
 
-def _progress(total: float, enabled: bool):
+def _progress(n_samples: int, sample_rate: float, enabled: bool):
+    """The progress bar of a record of ``n_samples``: counted in sample intervals
+    (integers, sample 0 being t = 0, so the last sample is ``n_samples - 1``
+    intervals in) and shown in simulated seconds (``unit_scale``)."""
     return tqdm(
-        total=total,
+        total=n_samples - 1,
         unit="s sim",
+        unit_scale=1.0 / sample_rate,
         disable=not enabled,
         mininterval=1.0,
         dynamic_ncols=True,
         bar_format="{l_bar}{bar}| {n:.3f}/{total:.3f} s [{elapsed}<{remaining}{postfix}]",
     )
+
+
+def _reached(sample: int) -> int:
+    """Sample intervals simulated once samples 0 .. ``sample`` - 1 are recorded."""
+    return max(0, sample - 1)
 
 
 @dataclass(frozen=True)
@@ -327,12 +336,11 @@ def _integrate(solver, cfg, problem, state, writer, balance, out, chash, progres
     grid = problem.grid
     ck_path, fields_path = out / "checkpoint.npz", out / "fields.h5"
     every = max(1, round(FIELD_INTERVAL_S * grid.sample_rate))
-    dur = (grid.n_samples - 1) / grid.sample_rate
     chunk = FIRST_CHUNK
     integ = 0.0
     last_ck = time.perf_counter()
-    bar = _progress(dur, progress)
-    bar.update(max(0, state.sample - 1) / grid.sample_rate)  # sample 0 is t = 0
+    bar = _progress(grid.n_samples, grid.sample_rate, progress)
+    bar.update(_reached(state.sample))
     with _Signals() as sigs, bar:
         while state.sample < grid.n_samples:
             t0 = time.perf_counter()
@@ -348,7 +356,7 @@ def _integrate(solver, cfg, problem, state, writer, balance, out, chash, progres
             done = state.sample - s0
             chunk = max(1, int(done * CHUNK_WALL_S / max(dt_wall, 1e-3)))
             t_sim = (state.sample - 1) / grid.sample_rate
-            bar.update(done / grid.sample_rate)
+            bar.update(_reached(state.sample) - bar.n)
             f_now = float(instantaneous_frequency(t_sim, problem.exc))
             bar.set_postfix_str(
                 (f"f={f_now:.0f} Hz, " if np.isfinite(f_now) else "")
