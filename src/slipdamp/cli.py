@@ -182,7 +182,11 @@ def cmd_hbm(args) -> int:
     )
     print(setup.describe())
     out = _out_dir(args.out)
-    result = run_hbm(setup, progress=ProgressLine(sys.stdout))
+    progress = ProgressLine(sys.stderr, out=sys.stdout)
+    try:
+        result = run_hbm(setup, progress=progress)
+    finally:  # an interrupt leaves no partial progress line on the terminal
+        progress.close()
     for p in write_hbm(result, out, figure=not args.no_figure):
         print(f"wrote {p}")
     for c in result.failed:

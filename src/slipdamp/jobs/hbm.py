@@ -235,10 +235,14 @@ class HBMCurve:
 
     @property
     def complete(self) -> bool:
-        """The branch reached the end of the band (not stopped by the point limit)."""
+        """The branch reached the end of the band (not stopped by the point limit).
+
+        Within 1e-9 of the band's width: the last point is solved at 2 pi f1 rad/s
+        and reads back as f1 to round-off (329.99999999999994 for 330 Hz).
+        """
         f0, f1 = self.band_hz
         f = self.frequency_hz
-        return bool(f.size and (f[-1] - f1) * (f1 - f0) >= 0)
+        return bool(f.size and (f[-1] - f1) * (f1 - f0) >= -1e-9 * (f1 - f0) ** 2)
 
     def summary(self) -> str:
         """One line: points, peak, folds, stability, time (or the failure)."""
@@ -294,15 +298,23 @@ class HBMResult:
 
 
 class ProgressLine:
-    """One line of progress per curve on ``stream`` (points done, current frequency),
-    then the curve's summary.  On a terminal the line is rewritten in place every
-    ``interval_s``; otherwise (a log) a new line is printed every ``log_interval_s``."""
+    """Progress of the continuation on ``stream`` (points done, current frequency), and
+    each curve's summary on ``out`` (default ``stream``) when it ends.
 
-    def __init__(self, stream=None, interval_s: float = 0.5, log_interval_s: float = 30.0):
+    On a terminal the progress line is rewritten in place every ``interval_s`` and
+    erased before anything else is printed (:meth:`close`), so no partial line is
+    left behind; otherwise (a log) a new line is printed every ``log_interval_s``.
+    The CLI puts the progress on stderr and the summaries on stdout.
+    """
+
+    def __init__(self, stream=None, interval_s: float = 0.5, log_interval_s: float = 30.0,
+                 out=None):
         self.stream = sys.stdout if stream is None else stream
+        self.out = self.stream if out is None else out
         self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
         self.interval_s = interval_s if self.tty else log_interval_s
         self._last = time.perf_counter()
+        self._open = False  #: a progress line is on the terminal, unterminated
 
     def point(self, force_n: float, n_points: int, frequency_hz: float) -> None:
         now = time.perf_counter()
@@ -310,12 +322,21 @@ class ProgressLine:
             return
         self._last = now
         text = f"F = {force_n:g} N: {n_points} points, {frequency_hz:.3f} Hz"
-        self.stream.write(f"\r{text} " if self.tty else f"{text}\n")
+        self.stream.write(f"\r\033[K{text}" if self.tty else f"{text}\n")
         self.stream.flush()
+        self._open = self.tty
+
+    def close(self) -> None:
+        """Erase the progress line on a terminal (nothing to do in a log)."""
+        if self._open:
+            self.stream.write("\r\033[K")
+            self.stream.flush()
+            self._open = False
 
     def curve(self, curve: HBMCurve) -> None:
-        self.stream.write(("\r\033[K" if self.tty else "") + curve.summary() + "\n")
-        self.stream.flush()
+        self.close()
+        self.out.write(curve.summary() + "\n")
+        self.out.flush()
         self._last = time.perf_counter()
 
 
