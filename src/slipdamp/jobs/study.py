@@ -22,6 +22,7 @@ import fcntl
 import json
 import multiprocessing
 import os
+import queue
 import signal
 import sys
 import threading
@@ -68,9 +69,16 @@ SINGLE_THREAD_ENV = {
 }
 
 
-def _init_worker() -> None:
+#: in a local pool's worker: the queue on which a case announces that it starts
+_STARTED = None
+
+
+def _init_worker(started=None) -> None:
     # the thread limits are in the environment the pool was spawned with (numba
-    # reads it on import, before an initializer runs); here only the parent watch
+    # reads it on import, before an initializer runs); here the parent watch and
+    # the queue of started cases
+    global _STARTED
+    _STARTED = started
     _watch_parent()
 
 
@@ -123,6 +131,8 @@ def run_case(config_toml: str, directory: str, figures: bool = True) -> dict:
     """
     _single_threaded()
     _watch_parent()
+    if _STARTED is not None:  # the case now occupies this worker (not just queued for one)
+        _STARTED.put(directory)
     d = Path(directory)
     if is_complete(d):
         return json.loads((d / "summary.json").read_text())
@@ -180,10 +190,17 @@ def _write_status(root: Path, study: Study, statuses: dict[str, CaseStatus], cro
 
 
 class _Overview:
-    """One live status line: done / running / failed, ETA from the mean case time."""
+    """One live status line: cases done, runs running, ETA from the mean run time.
 
-    def __init__(self, n: int, workers: int, enabled: bool):
-        self.n, self.workers, self.enabled = n, workers, enabled
+    Cases count study labels; runs count distinct configs (labels that share a
+    config hash share one run), so at most ``workers`` runs are running: a run
+    counts once a worker has started it, not while it waits in the pool's queue.
+    On a Dask cluster (``cluster``) the scheduler decides what runs when: the
+    line counts the runs submitted to it.
+    """
+
+    def __init__(self, n: int, workers: int, enabled: bool, cluster: bool = False):
+        self.n, self.workers, self.enabled, self.cluster = n, workers, enabled, cluster
         self.t0 = time.perf_counter()
         self.times: list[float] = []
 
@@ -193,15 +210,20 @@ class _Overview:
         c = {k: 0 for k in ("done", "skipped", "running", "failed", "pending", "interrupted")}
         for s in statuses.values():
             c[s.status] += 1
-        left = c["running"] + c["pending"]
+        runs = {k: len({s.hash for s in statuses.values() if s.status == k})
+                for k in ("running", "pending")}
+        left = runs["running"] + runs["pending"]
         eta = ""
         if self.times and left:
             mean = sum(self.times) / len(self.times)
             eta = f", ETA {mean * left / max(1, self.workers) / 60:.1f} min"
         el = (time.perf_counter() - self.t0) / 60
+        active = (f"{runs['running']} runs on the cluster" if self.cluster
+                  else f"{runs['running']} of {self.workers} workers running")
         print(
-            f"study: {c['done'] + c['skipped']}/{self.n} done ({c['skipped']} reused), "
-            f"{c['running']} running, {c['failed']} failed, {el:.1f} min elapsed{eta}",
+            f"study: {c['done'] + c['skipped']}/{self.n} cases done ({c['skipped']} reused), "
+            f"{active}, {runs['pending']} queued, {c['failed']} failed, "
+            f"{el:.1f} min elapsed{eta}",
             file=sys.stderr,
             flush=True,
         )
@@ -239,7 +261,8 @@ def run_study(
             else:
                 todo.setdefault(h, to_toml(cfgs[lab]))
         n_workers = workers or os.cpu_count() or 1
-        overview = _Overview(len(statuses), n_workers, progress)
+        pool_size = max(1, min(n_workers, len(todo)))
+        overview = _Overview(len(statuses), pool_size, progress, cluster=bool(scheduler))
         _write_status(root, study, statuses, croot)
         overview.show(statuses)
         if todo:
@@ -314,13 +337,16 @@ def _run_pool(ctx, root, croot, study, todo, statuses, n_workers, started, finis
               task):
     """Local pool. SIGINT/SIGTERM stop it: each worker gets SIGTERM, on which its run
     writes a checkpoint and stops, so the same command resumes every case."""
+    started_q = ctx.Queue()
     pool = ProcessPoolExecutor(
-        max_workers=max(1, min(n_workers, len(todo))), mp_context=ctx, initializer=_init_worker
+        max_workers=max(1, min(n_workers, len(todo))), mp_context=ctx, initializer=_init_worker,
+        initargs=(started_q,),
     )
     in_main = threading.current_thread() is threading.main_thread()
     old = signal.signal(signal.SIGTERM, _raise_interrupt) if in_main else None
     try:
-        _drive_pool(pool, root, croot, study, todo, statuses, started, finished, overview, task)
+        _drive_pool(pool, root, croot, study, todo, statuses, started, finished, overview, task,
+                    started_q)
     except KeyboardInterrupt:
         for proc in list(getattr(pool, "_processes", {}).values()):
             with contextlib.suppress(OSError):
@@ -340,27 +366,52 @@ def _run_pool(ctx, root, croot, study, todo, statuses, n_workers, started, finis
     pool.shutdown(wait=True)
 
 
-def _drive_pool(pool, root, croot, study, todo, statuses, started, finished, overview, task):
+#: seconds between two looks at the pool (started cases), and between two overview lines
+#: when nothing changed
+POLL_S = 0.5
+QUIET_S = 15.0
+
+
+def _drive_pool(pool, root, croot, study, todo, statuses, started, finished, overview, task,
+                started_q):
+    """Submit every run and follow it.  A run is started when its worker says so on
+    ``started_q`` (a future's ``running()`` is already true while it waits in the
+    pool's call queue, which holds one more than the workers)."""
     t_start: dict = {}
     futs = {}
+    by_dir = {}
     for h, toml in todo.items():
-        futs[pool.submit(task, toml, str(case_dir(croot, h)))] = h
+        d = str(case_dir(croot, h))
+        futs[pool.submit(task, toml, d)] = h
+        by_dir[d] = h
     pending = set(futs)
+    last_show = time.perf_counter()
     while pending:
-        for f in pending:  # dispatched to a worker (or queued next to one)
-            if f.running() and futs[f] not in t_start:
-                t_start[futs[f]] = time.perf_counter()
-                started(futs[f])
-        done, pending = wait(pending, timeout=15, return_when=FIRST_COMPLETED)
+        done, pending = wait(pending, timeout=POLL_S, return_when=FIRST_COMPLETED)
+        changed = False
+        while True:  # the runs that started since the last look
+            try:
+                h = by_dir[started_q.get_nowait()]
+            except queue.Empty:
+                break
+            if h not in t_start:
+                t_start[h] = time.perf_counter()
+                started(h)
+                changed = True
+        if changed and not done:
+            overview.show(statuses)
+            last_show = time.perf_counter()
         for f in done:
             h = futs[f]
-            dt = time.perf_counter() - t_start.get(h, time.perf_counter())
+            dt = time.perf_counter() - t_start.setdefault(h, time.perf_counter())
             try:
                 finished(h, f.result(), None, dt)
             except Exception as exc:  # a failed case is reported, the others go on
                 finished(h, None, f"{type(exc).__name__}: {exc}", dt)
-        if not done:
+            last_show = time.perf_counter()
+        if time.perf_counter() - last_show > QUIET_S:
             overview.show(statuses)
+            last_show = time.perf_counter()
 
 
 def _execute_dask(root, todo, address, started, finished, task) -> None:
