@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import sys
 import time
 from collections import Counter
@@ -18,7 +19,7 @@ from pathlib import Path
 
 from ._version import __version__
 from .config import CASES, Config, case_config, config_hash, load_config, to_toml
-from .errors import InputError, RecordWriteError, RunError
+from .errors import InputError, RecordWriteError, RunError, did_you_mean
 
 # Each command imports its job when it runs, so that ``slipdamp --help`` and the
 # quick commands start in a fraction of a second (the solvers pull in numba,
@@ -43,16 +44,27 @@ HBM_HARMONICS = 3
 HBM_CUTOFF_HZ = 5000.0
 
 
+#: the named cases, for the help texts
+CASE_NAMES = ", ".join(CASES)
+
+
 def _add_config(p: argparse.ArgumentParser) -> None:
     p.add_argument("config", nargs="?", metavar="CONFIG", help="TOML configuration file")
-    p.add_argument("--case", choices=list(CASES), help="use a named case instead of CONFIG")
+    p.add_argument("--case", choices=list(CASES), metavar="NAME",
+                   help=f"use a named case instead of CONFIG: {CASE_NAMES}")
+    _add_set(p)
+
+
+
+def _add_set(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--set",
         dest="overrides",
         action="append",
         default=[],
         metavar="KEY=VALUE",
-        help="override a key (dotted, TOML literal value), repeatable",
+        help="override a key (dotted, TOML literal value, list items by index: "
+        "debond.0.x_mm=[100,200]), repeatable; keys in docs/config.md",
     )
 
 
@@ -353,7 +365,19 @@ class _Parser(argparse.ArgumentParser):
     """argparse with the one-line ``error:`` message of the exit-status contract."""
 
     def error(self, message: str):  # noqa: D401 - argparse API
-        self.exit(2, f"error: {self.prog}: {message} (see --help)\n")
+        self.exit(2, f"error: {self.prog}: {_suggest_choice(message)} (see --help)\n")
+
+
+_INVALID_CHOICE = re.compile(r"invalid choice: '(?P<word>[^']*)' \(choose from (?P<known>.*)\)$")
+
+
+def _suggest_choice(message: str) -> str:
+    """argparse's ``invalid choice: 'x' (choose from ...)`` with a "did you mean"."""
+    m = _INVALID_CHOICE.search(message)
+    if m is None:
+        return message
+    hint = did_you_mean(m["word"], re.findall(r"'([^']*)'", m["known"]))
+    return message[: m.start()] + f"invalid choice: {m['word']!r}{hint} (choose from {m['known']})"
 
 
 def _add_workers(p: argparse.ArgumentParser) -> None:
@@ -366,8 +390,9 @@ def _add_workers(p: argparse.ArgumentParser) -> None:
 
 def _parse_init(sub) -> None:
     p = sub.add_parser("init", help="print the TOML of a named case")
-    p.add_argument("--case", dest="case_name", required=True, choices=list(CASES))
-    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    p.add_argument("--case", dest="case_name", required=True, choices=list(CASES), metavar="NAME",
+                   help=f"the named case: {CASE_NAMES}")
+    _add_set(p)
     p.set_defaults(func=cmd_init)
 
 
@@ -380,7 +405,8 @@ def _parse_validate(sub) -> None:
 def _parse_modes(sub) -> None:
     p = sub.add_parser("modes", help="modal analysis: DIR/modes.json and mode-shape figures")
     _add_config(p)
-    p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="output directory (created): modes.json, mode_shapes.png")
     p.add_argument("--no-figure", action="store_true", help="skip the mode-shape figures")
     p.set_defaults(func=cmd_modes)
 
@@ -392,7 +418,9 @@ def _parse_nlmodes(sub) -> None:
         "DIR/backbone.json and DIR/backbone.png",
     )
     _add_config(p)
-    p.add_argument("--mode", required=True, metavar="LABEL", help="mode label: B1, T1, ...")
+    p.add_argument("--mode", required=True, metavar="LABEL",
+                   help="label of a stuck-interface mode, as `slipdamp modes` prints it: B1, T1, "
+                   "... (any case: b1 is B1)")
     p.add_argument("--method", choices=NLMODES_METHODS, default="epmc",
                    help="extended periodic motion concept (default) or quasi-static modal analysis")
     p.add_argument(
@@ -406,7 +434,8 @@ def _parse_nlmodes(sub) -> None:
                    help=f"epmc: harmonics 0..H (default {NLMODES_HARMONICS})")
     p.add_argument("--cutoff-hz", type=float, default=NLMODES_CUTOFF_HZ, metavar="F",
                    help=f"open-interface modes kept up to F (default {NLMODES_CUTOFF_HZ:g} Hz)")
-    p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="output directory (created): backbone.json, backbone.png")
     p.add_argument("--no-figure", action="store_true", help="skip DIR/backbone.png")
     p.set_defaults(func=cmd_nlmodes)
 
@@ -429,7 +458,8 @@ def _parse_hbm(sub) -> None:
                    help="overlay the sweep FRF |H| x F of this run (its analysis.h5)")
     p.add_argument("--cutoff-hz", type=float, default=HBM_CUTOFF_HZ, metavar="F",
                    help=f"open-interface modes kept up to F (default {HBM_CUTOFF_HZ:g} Hz)")
-    p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="output directory (created): frf.json, frf.png")
     p.add_argument("--no-figure", action="store_true", help="skip DIR/frf.png")
     p.set_defaults(func=cmd_hbm)
 
@@ -437,7 +467,8 @@ def _parse_hbm(sub) -> None:
 def _parse_show(sub) -> None:
     p = sub.add_parser("show", help="draw the model schematic (PNG, SVG or PDF)")
     _add_config(p)
-    p.add_argument("--out", required=True, metavar="FILE")
+    p.add_argument("--out", required=True, metavar="FILE",
+                   help="the figure to write; its suffix (.png, .svg or .pdf) sets the format")
     p.set_defaults(func=cmd_show)
 
 
@@ -447,7 +478,8 @@ def _parse_export_inp(sub) -> None:
         help="write a CalculiX input deck (default: the *FREQUENCY step, debonded surfaces free)",
     )
     _add_config(p)
-    p.add_argument("--out", required=True, metavar="FILE.inp")
+    p.add_argument("--out", required=True, metavar="FILE.inp",
+                   help="the input deck to write (CalculiX/ABAQUS, suffix .inp)")
     p.add_argument("--step", choices=INP_STEPS, help="frequency (default) or transient")
     p.add_argument(
         "--interface",
@@ -469,7 +501,9 @@ def _parse_export_inp(sub) -> None:
 def _parse_run(sub) -> None:
     p = sub.add_parser("run", help="transient run: DIR/results.h5 and DIR/summary.json")
     _add_config(p)
-    p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="run directory (created): config.toml, results.h5, fields.h5, "
+                   "summary.json and the analysis")
     p.add_argument("--resume", action="store_true", help="continue from DIR/checkpoint.npz")
     p.add_argument("--overwrite", action="store_true", help="replace a run already in DIR")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -482,13 +516,14 @@ def _parse_analyze(sub) -> None:
     p = sub.add_parser("analyze", help="dissipation analysis of a run: analysis.json, figures")
     p.add_argument("dir", metavar="DIR", help="run directory (holds results.h5)")
     p.add_argument("--pristine", metavar="DIR", help="pristine run of the same sweep, for NSE")
-    p.add_argument("--estimator", choices=("H1", "H2"), default="H1")
+    p.add_argument("--estimator", choices=("H1", "H2"), default="H1", type=str.upper,
+                   help="FRF estimator: H1 = S_fx / S_ff (default), H2 = S_xx / S_xf")
     p.add_argument("--window", default="hann", help="FRF window (scipy name, or exponential:R)")
     p.add_argument(
         "--pair", type=int, default=None,
         help="pair of the loop figures (default: most dissipative)",
     )
-    p.add_argument("--no-figures", action="store_true")
+    p.add_argument("--no-figures", action="store_true", help="skip DIR/figures/")
     p.set_defaults(func=cmd_analyze)
 
 
@@ -498,7 +533,8 @@ def _parse_export(sub) -> None:
         help="export a run: uff (UFF 58 time series, and the FRF of an analysed run), "
         "vtk (ParaView time series, modes)",
     )
-    p.add_argument("format", choices=("uff", "vtk"))
+    p.add_argument("format", choices=("uff", "vtk"),
+                   help="uff: UFF 58 time series (and FRF); vtk: ParaView time series and modes")
     p.add_argument("dir", metavar="DIR", help="run directory (holds results.h5)")
     p.add_argument(
         "--out", default=None, metavar="PATH",
@@ -510,9 +546,12 @@ def _parse_export(sub) -> None:
 def _parse_study(sub) -> None:
     p = sub.add_parser("study", help="parametric study: run, compare, overlay the cases")
     p.add_argument("file", nargs="?", metavar="STUDY.toml", help="study file")
-    p.add_argument("--builtin", choices=BUILTIN_STUDIES)
+    p.add_argument("--builtin", choices=BUILTIN_STUDIES, metavar="NAME",
+                   help=f"a built-in study instead of STUDY.toml: {', '.join(BUILTIN_STUDIES)}")
     p.add_argument("--quick", action="store_true", help="coarse mesh, short sweep (built-ins)")
-    p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="study directory (created): cases/, study.json, comparison.json, "
+                   "tables.md, figures/")
     p.add_argument("--no-figures", action="store_true",
                    help="no figures of the cases nor overlays of the study")
     _add_workers(p)
@@ -521,7 +560,9 @@ def _parse_study(sub) -> None:
 
 def _parse_reproduce(sub) -> None:
     p = sub.add_parser("reproduce", help="the main job: reproduce the paper's results")
-    p.add_argument("--out", default="results", metavar="DIR")
+    p.add_argument("--out", default="results", metavar="DIR",
+                   help="output directory (created; default results): report.html and "
+                   "everything it is built from")
     p.add_argument("--quick", action="store_true", help="coarse meshes, 0.1-s sweeps (minutes)")
     p.add_argument(
         "--solver", default="reduced", choices=SOLVER_KINDS,

@@ -12,6 +12,9 @@ Two kinds matter to a user, and they map onto the exit status of the CLI
 
 from __future__ import annotations
 
+import difflib
+from collections.abc import Iterable
+
 
 class SlipdampError(Exception):
     """Base class of every error slipdamp raises on purpose."""
@@ -33,3 +36,37 @@ class RunError(SlipdampError, RuntimeError):
 class RecordWriteError(RunError):
     """The record could not be written (a full disk).  HDF5 cannot close a file
     after a failed write, so the CLI ends the process without its clean-up."""
+
+
+def did_you_mean(word: str, choices: Iterable[str]) -> str:
+    """A suggestion for a misspelt ``word``: ``"; did you mean 'mesh'?"``, or ``""``.
+
+    The closest of ``choices`` by :func:`difflib.get_close_matches` (similarity
+    ratio at least 0.6), compared without regard to case.
+
+    Parameters
+    ----------
+    word : str
+        What was given (a key, a case name, a mode label, an option value).
+    choices : iterable of str
+        What is known.
+
+    Returns
+    -------
+    str
+        The clause to append to an error's reason, empty when nothing is close.
+
+    Examples
+    --------
+    >>> did_you_mean("nxx", ["nx", "ny", "nz_per_layer"])
+    "; did you mean 'nx'?"
+    >>> did_you_mean("Transverse-2O", ["pristine", "transverse-20"])
+    "; did you mean 'transverse-20'?"
+    >>> did_you_mean("zzz", ["nx"])
+    ''
+    """
+    by_lower: dict[str, str] = {}
+    for c in choices:
+        by_lower.setdefault(str(c).lower(), str(c))
+    close = difflib.get_close_matches(str(word).lower(), list(by_lower), n=1, cutoff=0.6)
+    return f"; did you mean {by_lower[close[0]]!r}?" if close else ""

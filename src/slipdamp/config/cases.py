@@ -95,8 +95,9 @@ DEFAULT_CASE = "transverse-20"
 
 def case_dict(name: str) -> dict:
     """Return the override dict of a named case (a fresh copy)."""
-    from ..errors import InputError
+    from ..errors import InputError, did_you_mean
 
     if name not in CASES:
-        raise InputError("--case", f"unknown case {name!r}; known: {', '.join(CASES)}")
+        raise InputError("--case", f"unknown case {name!r}{did_you_mean(name, CASES)}; "
+                                   f"known: {', '.join(CASES)}")
     return copy.deepcopy(CASES[name])

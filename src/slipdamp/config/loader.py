@@ -10,14 +10,15 @@ import hashlib
 import json
 import re
 import tomllib
+import typing
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
 import tomli_w
-from pydantic import ValidationError
+from pydantic import BaseModel, ValidationError
 
-from ..errors import InputError
+from ..errors import InputError, did_you_mean
 from .cases import case_dict
 from .schema import Config, check_consistency
 
@@ -120,6 +121,37 @@ def _loc(loc: Iterable[Any]) -> str:
     return s
 
 
+def _section_model(annotation: Any) -> type[BaseModel] | None:
+    """The pydantic model a field's annotation holds (``Mesh``, ``list[Debond]``,
+    ``Debond | None`` ...), or None for a plain value."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return annotation
+    for arg in typing.get_args(annotation):
+        found = _section_model(arg)
+        if found is not None:
+            return found
+    return None
+
+
+def known_keys(loc: Iterable[Any] = ()) -> list[str]:
+    """The keys the table at ``loc`` accepts (``("mesh",)`` -> nx, ny, ...; list items
+    by index, ``("debond", 0)``); empty when ``loc`` names no table.
+
+    >>> "nx" in known_keys(("mesh",)), "x_mm" in known_keys(("debond", 0))
+    (True, True)
+    """
+    model: type[BaseModel] = Config
+    for p in loc:
+        if isinstance(p, int):
+            continue
+        field = model.model_fields.get(p)
+        sub = None if field is None else _section_model(field.annotation)
+        if sub is None:
+            return []
+        model = sub
+    return list(model.model_fields)
+
+
 def validate(data: dict) -> Config:
     """Validate a config dict; raise :class:`InputError` naming the first bad key."""
     if not isinstance(data, dict):
@@ -131,7 +163,8 @@ def validate(data: dict) -> Config:
         where = _loc(err["loc"]) or "config"
         msg = err["msg"]
         if err["type"] == "extra_forbidden":
-            msg = "unknown key"
+            loc = tuple(err["loc"])
+            msg = "unknown key" + did_you_mean(str(loc[-1]), known_keys(loc[:-1]))
         elif "input" in err and err["type"] != "missing":
             msg = f"{msg} (got {err['input']!r})"
         raise InputError(where, msg) from None

@@ -32,7 +32,7 @@ from pathlib import Path
 
 from ..config import Config, config_hash, load_config
 from ..config.loader import _literal
-from ..errors import InputError
+from ..errors import InputError, did_you_mean
 
 _TOP_KEYS = {
     "name",
@@ -100,7 +100,9 @@ def study_from_dict(data: dict, source: Path | None = None, name: str | None = N
     where = str(source) if source else "study"
     unknown = set(data) - _TOP_KEYS
     if unknown:
-        raise InputError(f"{where}: {sorted(unknown)[0]}", "unknown study key")
+        key = sorted(unknown)[0]
+        raise InputError(f"{where}: {key}",
+                         "unknown study key" + did_you_mean(key, sorted(_TOP_KEYS)))
     sname = data.get("name", name or (source.stem if source else "study"))
     if not isinstance(sname, str) or not sname or any(c in sname for c in "/\\ "):
         raise InputError("name", f"must be a non-empty word, got {sname!r}")
@@ -136,7 +138,9 @@ def study_from_dict(data: dict, source: Path | None = None, name: str | None = N
             raise InputError(f"cases[{i}]", "must be a table")
         bad = set(c) - _CASE_KEYS
         if bad:
-            raise InputError(f"cases[{i}].{sorted(bad)[0]}", "unknown case key")
+            key = sorted(bad)[0]
+            raise InputError(f"cases[{i}].{key}",
+                             "unknown case key" + did_you_mean(key, sorted(_CASE_KEYS)))
         label = c.get("label", c.get("case", f"case {i + 1}"))
         cases.append(
             CaseSpec(
