@@ -19,7 +19,7 @@ from pathlib import Path
 
 from ._version import __version__
 from .config import CASES, Config, case_config, config_hash, load_config, to_toml
-from .errors import InputError, RecordWriteError, RunError, did_you_mean
+from .errors import InputError, RecordWriteError, RunError, closest
 
 # Each command imports its job when it runs, so that ``slipdamp --help`` and the
 # quick commands start in a fraction of a second (the solvers pull in numba,
@@ -376,8 +376,8 @@ def _suggest_choice(message: str) -> str:
     m = _INVALID_CHOICE.search(message)
     if m is None:
         return message
-    hint = did_you_mean(m["word"], re.findall(r"'([^']*)'", m["known"]))
-    return message[: m.start()] + f"invalid choice: {m['word']!r}{hint} (choose from {m['known']})"
+    near = closest(m["word"], re.findall(r"'([^']*)'", m["known"]))
+    return message + ("" if near is None else f"; did you mean {near!r}?")
 
 
 def _add_workers(p: argparse.ArgumentParser) -> None:

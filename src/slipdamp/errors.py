@@ -38,11 +38,24 @@ class RecordWriteError(RunError):
     after a failed write, so the CLI ends the process without its clean-up."""
 
 
-def did_you_mean(word: str, choices: Iterable[str]) -> str:
-    """A suggestion for a misspelt ``word``: ``"; did you mean 'mesh'?"``, or ``""``.
+def closest(word: str, choices: Iterable[str]) -> str | None:
+    """The one of ``choices`` closest to a misspelt ``word``, or None if none is close.
 
-    The closest of ``choices`` by :func:`difflib.get_close_matches` (similarity
-    ratio at least 0.6), compared without regard to case.
+    By :func:`difflib.get_close_matches` (similarity ratio at least 0.6), compared
+    without regard to case.
+
+    >>> closest("nxx", ["nx", "ny", "nz_per_layer"]), closest("zzz", ["nx"])
+    ('nx', None)
+    """
+    by_lower: dict[str, str] = {}
+    for c in choices:
+        by_lower.setdefault(str(c).lower(), str(c))
+    close = difflib.get_close_matches(str(word).lower(), list(by_lower), n=1, cutoff=0.6)
+    return by_lower[close[0]] if close else None
+
+
+def did_you_mean(word: str, choices: Iterable[str]) -> str:
+    """A suggestion for a misspelt ``word``: ``" (did you mean 'nx'?)"``, or ``""``.
 
     Parameters
     ----------
@@ -54,19 +67,17 @@ def did_you_mean(word: str, choices: Iterable[str]) -> str:
     Returns
     -------
     str
-        The clause to append to an error's reason, empty when nothing is close.
+        The clause to append to an error's reason (:func:`closest`), empty when
+        nothing is close.
 
     Examples
     --------
     >>> did_you_mean("nxx", ["nx", "ny", "nz_per_layer"])
-    "; did you mean 'nx'?"
+    " (did you mean 'nx'?)"
     >>> did_you_mean("Transverse-2O", ["pristine", "transverse-20"])
-    "; did you mean 'transverse-20'?"
+    " (did you mean 'transverse-20'?)"
     >>> did_you_mean("zzz", ["nx"])
     ''
     """
-    by_lower: dict[str, str] = {}
-    for c in choices:
-        by_lower.setdefault(str(c).lower(), str(c))
-    close = difflib.get_close_matches(str(word).lower(), list(by_lower), n=1, cutoff=0.6)
-    return f"; did you mean {by_lower[close[0]]!r}?" if close else ""
+    c = closest(word, choices)
+    return "" if c is None else f" (did you mean {c!r}?)"

@@ -2,7 +2,7 @@
 
 from .cases import CASES, DEFAULT_CASE
 from .loader import case_config, config_hash, load_config, to_dict, to_toml, validate
-from .schema import DEFAULT_ELASTIC_SLIP_MM, Config
+from .schema import DEFAULT_ELASTIC_SLIP_MM, Config, mode_label
 
 __all__ = [
     "CASES",
@@ -12,6 +12,7 @@ __all__ = [
     "case_config",
     "config_hash",
     "load_config",
+    "mode_label",
     "to_dict",
     "to_toml",
     "validate",

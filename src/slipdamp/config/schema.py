@@ -26,6 +26,20 @@ from pydantic import (
 
 from ..errors import InputError
 
+
+def mode_label(text: str) -> str:
+    """The canonical spelling of a mode label: upper case, no blanks.
+
+    Labels (modes/labels.py) are a kind letter and a number, B1, T1, L2, A1, O3;
+    wherever a label is taken (``excitation.mode``, ``nlmodes --mode``) any case
+    is accepted.
+
+    >>> mode_label("b1"), mode_label(" t 2 ")
+    ('B1', 'T2')
+    """
+    return "".join(text.split()).upper()
+
+
 PositiveFloat = Annotated[float, Field(gt=0)]
 Pair = Annotated[list[float], Field(min_length=2, max_length=2)]
 Triple = Annotated[list[float], Field(min_length=3, max_length=3)]
@@ -321,12 +335,18 @@ class Excitation(_Section):
     #: gravity along -z (0 = off); the run starts from the static equilibrium
     gravity_m_s2: Annotated[float, Field(ge=0)] = 0.0
     #: kind = "free_decay": the stuck-limit mode the beam starts from (a label of
-    #: ``slipdamp modes``: B1, B2, T1, ...), at rest, no force after t = 0
+    #: ``slipdamp modes``: B1, B2, T1, ..., in any case), at rest, no force after t = 0
     mode: str = "B1"
     #: kind = "free_decay": the load point's initial displacement along ``direction``
     #: added to the static equilibrium (mm); 0.5 mm is where B1 of a 20 % debond
     #: slips most (docs/nonlinear.md, backbones)
     initial_amplitude_mm: PositiveFloat = 0.5
+
+
+    @field_validator("mode", mode="before")
+    @classmethod
+    def _mode_label(cls, v: Any) -> Any:
+        return mode_label(v) if isinstance(v, str) else v
 
 
 class Solver(_Section):

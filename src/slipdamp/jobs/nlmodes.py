@@ -35,8 +35,8 @@ from pathlib import Path
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from ..config import Config, config_hash
-from ..errors import InputError, RunError
+from ..config import Config, config_hash, mode_label
+from ..errors import InputError, RunError, did_you_mean
 from ..figures.backbone import plot_backbone
 from ..io import write_json
 from ..model import Model, build_model
@@ -48,6 +48,7 @@ from ..nonlinear.fe import (
     default_amplitudes,
     fe_system,
     mode_index,
+    stuck_mode_labels,
 )
 from ..nonlinear.qsma import qsma
 
@@ -141,7 +142,8 @@ def prepare_nlmodes(
     ----------
     cfg : Config
     mode : str
-        Label of the mode among the stuck modes below the cut-off (B1, T1, ...).
+        Label of the mode among the stuck modes below the cut-off (B1, T1, ..., any
+        case: b1 is B1).
     method : {"epmc", "qsma"}
     amplitudes : array, optional
         Modal amplitudes (kg^0.5 m), positive and ascending; default
@@ -182,12 +184,16 @@ def prepare_nlmodes(
         raise RunError(f"nlmodes: the reduction failed: {exc}") from None
     except ValueError as exc:  # no mode below the cut-off
         raise InputError("--cutoff-hz", str(exc)) from None
+    mode = mode_label(mode)
     try:
-        i = mode_index(fe, model, mode)
+        labels = stuck_mode_labels(fe, model)
     except RuntimeError as exc:  # the static equilibrium
         raise RunError(f"nlmodes: {exc}") from None
-    except ValueError as exc:
-        raise InputError("--mode", str(exc)) from None
+    if mode not in labels:
+        raise InputError("--mode", f"no stuck mode labelled {mode!r} below the cut-off "
+                                   f"{fe.cutoff_hz:g} Hz{did_you_mean(mode, labels)}; "
+                                   f"there are {', '.join(labels)}")
+    i = mode_index(fe, model, mode)
     if amplitudes is None:
         try:
             amplitudes = default_amplitudes(fe, i, levels)
@@ -274,7 +280,7 @@ def format_backbone(result: NLModesResult) -> str:
     lines = [head, "-" * len(head)]
     for a, tip, f, z, ok in zip(d["amplitude"], d["tip_amplitude_mm"], d["frequency_hz"],
                                 d["damping_ratio"], d["converged"], strict=True):
-        lines.append(f"{a:>13.4g} {tip:>10.4g} {f:>10.4f} {z:>10.3e} {'yes' if ok else 'NO':>5}")
+        lines.append(f"{a:>13.4g} {tip:>10.4g} {f:>10.3f} {z:>10.3e} {'yes' if ok else 'NO':>5}")
     n_bad = int(np.sum(~np.asarray(d["converged"])))
     lines.append(f"{result.setup.method}: {result.wall_time_s:.1f} s"
                  + (f", {n_bad} levels not converged" if n_bad else ""))

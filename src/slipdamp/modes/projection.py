@@ -25,7 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import InputError
+from ..config import mode_label
+from ..errors import InputError, did_you_mean
 from ..model import Model
 from .eigen import LABELLED_MODES, solve_modes
 
@@ -50,14 +51,16 @@ class ModalBasis:
         return np.ascontiguousarray((self.shapes * self.mass[:, None]).T)
 
     def column(self, label: str, limit: str = "stuck") -> int:
-        """The column of mode ``label`` of ``limit``; InputError if there is none."""
+        """The column of mode ``label`` (any case) of ``limit``; InputError if there is none."""
+        label = mode_label(label)
         for j, (lab, lim) in enumerate(zip(self.labels, self.limits, strict=True)):
             if lab == label and lim == limit:
                 return j
         known = sorted({lab for lab, lim in zip(self.labels, self.limits, strict=True)
                         if lim == limit})
         raise InputError("excitation.mode", f"{label!r} is not among the {limit} limit's "
-                         f"lowest {LABELLED_MODES} modes ({', '.join(known)})")
+                         f"lowest {LABELLED_MODES} modes{did_you_mean(label, known)} "
+                         f"({', '.join(known)})")
 
 
 def modal_basis(model: Model, n_modes: int = LABELLED_MODES) -> ModalBasis:
