@@ -55,7 +55,6 @@ def _add_config(p: argparse.ArgumentParser) -> None:
     _add_set(p)
 
 
-
 def _add_set(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--set",
