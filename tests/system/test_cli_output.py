@@ -155,3 +155,19 @@ def test_nlmodes_takes_a_label_in_any_case_and_suggests_one(tmp_path, capsys):
     assert not (tmp_path / "x").exists()
     assert main([*base, "--mode", "t1", "--out", str(tmp_path / "t1")]) == 0
     assert "mode T1 (stuck mode" in capsys.readouterr().out
+
+
+def test_a_free_decay_of_an_unknown_mode_gets_a_suggestion_and_writes_nothing(tmp_path,
+                                                                             capsys):
+    """excitation.mode (any case, tests/unit/test_cli.py) is checked against the modes
+    before the run directory is made."""
+    from slipdamp.cli import main
+
+    base = ["run", "--case", "pristine", *sum((["--set", s] for s in SETS), []),
+            "--set", "excitation.kind=free_decay", "--quiet", "--no-figures"]
+    assert main([*base, "--set", "excitation.mode=bb1", "--out", str(tmp_path / "x")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: excitation.mode: 'BB1' is not among "
+                                               "the stuck limit's lowest 10 modes (did you "
+                                               "mean 'B1'?) (A1, B1, "), err
+    assert not (tmp_path / "x").exists()

@@ -173,13 +173,13 @@ def run(
     out = Path(out)
     check_out_dir(out, resume, overwrite)
     t_start = time.perf_counter()
+    model = build_model(cfg) if model is None else model
+    basis = modal_basis(model)
+    modal = modal_input(cfg, model, basis)  # InputError for an excitation.mode it has not
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise InputError(str(out), f"cannot be created as a directory ({exc.strerror})") from None
-    model = build_model(cfg) if model is None else model
-    basis = modal_basis(model)
-    modal = modal_input(cfg, model, basis)
     step_cfg = cfg
     res_path = out / "results.h5"
     if resume and res_path.exists() and cfg.solver.kind == "reduced":
