@@ -20,8 +20,10 @@ results typed (docs/analysis.md):
   amplitude (ring_down.py).  A free decay has no FRF: its FRF stage is empty;
 * :func:`order_stage`: a sweep's friction work in bands that follow the
   excitation's orders n f_exc(t) (order_tracking.py), beside the fixed bands;
-* the modal identification of the FRF an experimentalist would run (ema.py:
-  sdypy-ema's LSCF poles and LSFD residues at the labelled peaks).
+* the modal identification of the FRF an experimentalist would run (ema.py
+  ``identify_record``: sdypy-ema's LSCF poles and LSFD residues at the
+  labelled peaks, on an exponentially windowed FRF whose window damping is
+  added back to the poles; a Hann window's bias has no such correction).
 
 :class:`AnalysisSummary` is what analysis.json holds; :class:`AnalysisResult`
 adds the arrays the figures and analysis.h5 need.
@@ -39,11 +41,11 @@ from ..errors import InputError
 from ..excitation import excitation_from_config, force_history
 from ..record.results import Record
 from .dissipation import afdp
-from .ema import identify_modes
+from .ema import EMA_WINDOW, identify_record, window_decay_rate
 from .energy import eta_n, nse, se_rms_band
 from .frf import frf
 from .harmonics import HarmonicDissipation, harmonic_dissipation
-from .modal_damping import ModalDamping, ModalSeries, sweep_modal_damping
+from .modal_damping import ModalDamping, ModalSeries, sweep_modal_damping_left_out
 from .order_tracking import OrderWork, excitation_phase, order_work
 from .peaks import frf_peaks, label_peaks_between
 from .ring_down import RingDown, ring_down
@@ -159,6 +161,8 @@ class AnalysisSummary:
     nse: float | None = None
     #: per-mode damping of a sweep, one entry per crossed mode (ModalDamping fields)
     modal_damping: list[dict[str, Any]] = field(default_factory=list)
+    #: label -> why the per-mode damping left that mode out (modal_damping.py)
+    modal_damping_left_out: dict[str, str] = field(default_factory=dict)
     #: a free decay's identification (RingDown.to_json), None for a forced run
     ring_down: dict[str, Any] | None = None
     order_tracking: OrderTrackingInfo | None = None
@@ -195,6 +199,8 @@ class AnalysisSummary:
         if self.nse is not None:
             out["nse"] = self.nse
         out["modal_damping"] = self.modal_damping
+        if self.modal_damping_left_out:
+            out["modal_damping_left_out"] = self.modal_damping_left_out
         if self.ring_down is not None:
             out["ring_down"] = self.ring_down
         if self.order_tracking is not None:
@@ -237,6 +243,7 @@ class AnalysisSummary:
             harmonics=harmonics,
             nse=d.get("nse"),
             modal_damping=d.get("modal_damping", []),
+            modal_damping_left_out=d.get("modal_damping_left_out", {}),
             ring_down=d.get("ring_down"),
             order_tracking=OrderTrackingInfo(**d["order_tracking"])
             if "order_tracking" in d else None,
@@ -259,6 +266,8 @@ class AnalysisResult:
     modal_damping: list[ModalDamping] = field(default_factory=list)
     ring_down: RingDown | None = None
     orders: OrderWork | None = None
+    #: label -> why the per-mode damping left that mode out
+    modal_damping_left_out: dict[str, str] = field(default_factory=dict)
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The datasets of analysis.h5 (record/schema.py ANALYSIS)."""
@@ -405,12 +414,12 @@ def modal_series(rec: Record) -> ModalSeries:
     )
 
 
-def modal_damping_stage(rec: Record) -> list[ModalDamping]:
-    """Per-mode damping of a sweep at each crossing; empty for other loads or a record
-    without modal coordinates."""
+def modal_damping_stage(rec: Record) -> tuple[list[ModalDamping], dict[str, str]]:
+    """Per-mode damping of a sweep at each crossing, and label -> reason for each mode
+    left out; both empty for other loads or a record without modal coordinates."""
     if rec.cfg.excitation.kind != "log_sweep" or rec.modal.shape[1] == 0:
-        return []
-    return sweep_modal_damping(modal_series(rec), rec.sample_rate, rec.frequency)
+        return [], {}
+    return sweep_modal_damping_left_out(modal_series(rec), rec.sample_rate, rec.frequency)
 
 
 def ring_down_stage(rec: Record) -> RingDown | None:
@@ -431,7 +440,10 @@ def ring_down_stage(rec: Record) -> RingDown | None:
         raise InputError("excitation.mode", f"{e.mode!r} is not among the record's modes")
     j = cols[0]
     share = rec.modal[:, j] * rec.modal_output[j]
-    return ring_down(rec.time, share, e.mode, float(rec.modal_frequency[j]), skip_periods=1)
+    try:
+        return ring_down(rec.time, share, e.mode, float(rec.modal_frequency[j]), skip_periods=1)
+    except InputError as exc:  # the record is too short: its duration is the key to change
+        raise InputError("excitation.duration_s", exc.reason) from None
 
 
 def order_stage(rec: Record, o: AnalysisOptions) -> tuple[OrderTrackingInfo, OrderWork] | None:
@@ -499,13 +511,15 @@ def analyze_record(
             )
         nse_value = nse(rec.strain, pristine.strain, rec.sample_rate)
     targets = [k for k in PEAK_LABELS if k in modes.stuck]
-    damping = modal_damping_stage(rec)
+    damping, left_out = modal_damping_stage(rec)
     decay = ring_down_stage(rec)
     tracked = order_stage(rec, o)
     identified = []
     if freq.size and labelled:
-        identified = [m.as_dict() for m in identify_modes(freq, H, labelled,
-                                                          band_hz=frf_info.band_hz)]
+        identified = [m.as_dict() for m in identify_record(
+            rec.displacement, rec.force, rec.sample_rate, labelled, frf_info.band_hz,
+            o.estimator, o.decimation, o.n_datasets, o.nfft_factor,
+            o.window if window_decay_rate(o.window, 1.0) is not None else EMA_WINDOW)]
     summary = AnalysisSummary(
         f1_hz=f1,
         f1_source=f1_source,
@@ -526,9 +540,10 @@ def analyze_record(
         harmonics=harmonics,
         nse=nse_value,
         modal_damping=[asdict(m) for m in damping],
+        modal_damping_left_out=left_out,
         ring_down=decay.to_json() if decay is not None else None,
         order_tracking=tracked[0] if tracked else None,
         ema=identified,
     )
     return AnalysisResult(summary, freq, H, hd, hp, hr, damping, decay,
-                          tracked[1] if tracked else None)
+                          tracked[1] if tracked else None, left_out)

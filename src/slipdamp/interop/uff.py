@@ -21,7 +21,7 @@ its sign.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -123,9 +123,11 @@ def uff_datasets(run_dir: Path) -> tuple[list[dict], tuple[str, ...], tuple[str,
 
     run_dir = Path(run_dir)
     rec = results.load(run_dir, min_samples=2)
-    model = build_model(rec.cfg)
-    node = int(model.load_node) + 1
-    ref_dir = direction_code(model.load_direction)
+    if rec.load_node is None:  # a record written before the load point was stored
+        model = build_model(rec.cfg)
+        rec = replace(rec, load_node=int(model.load_node), load_direction=model.load_direction)
+    node = rec.load_node + 1
+    ref_dir = direction_code(rec.load_direction)
     sets = [
         pyuff.prepare_151(
             model_name=run_dir.name[:80],
@@ -147,8 +149,11 @@ def uff_datasets(run_dir: Path) -> tuple[list[dict], tuple[str, ...], tuple[str,
     left_out: list[str] = []
     if (run_dir / "analysis.h5").is_file():
         a = analysis_file.read(run_dir / "analysis.h5", ["frf/frequency", "frf/H"])
-        sets.append(_frf(a["frf/frequency"], a["frf/H"], node, ref_dir, run_dir.name))
-        names.append("58 point FRF H1")
+        if np.isfinite(a["frf/H"]).any():
+            sets.append(_frf(a["frf/frequency"], a["frf/H"], node, ref_dir, run_dir.name))
+            names.append("58 point FRF H1")
+        else:  # a free decay has no force to divide by
+            left_out.append("the FRF (the run's analysis has none: a free decay is not forced)")
     else:
         left_out.append("the FRF (no analysis.h5: run `slipdamp analyze` to add it)")
     sets += _time_series(rec, node, ref_dir, run_dir.name)

@@ -182,6 +182,8 @@ def prepare_nlmodes(
         fe = fe_system(cfg, model, cutoff_hz=cutoff_hz) if fe is None else fe
     except np.linalg.LinAlgError as exc:
         raise RunError(f"nlmodes: the reduction failed: {exc}") from None
+    except InputError:  # solver.modal_damping_ratio against the kept modes
+        raise
     except ValueError as exc:  # no mode below the cut-off
         raise InputError("--cutoff-hz", str(exc)) from None
     mode = mode_label(mode)
@@ -298,5 +300,6 @@ def write_nlmodes(result: NLModesResult, out_dir: Path, figure: bool = True) -> 
         title = (f"{s.name}: " if s.name else "") + f"nonlinear mode {s.label} ({s.method.upper()})"
         limits = {"stuck": d["stuck_frequency_hz"], "open": s.open_hz, "bonded": s.bonded_hz}
         written += plot_backbone(d["amplitude"], d["frequency_hz"], d["damping_ratio"],
-                                 d["converged"], limits, out_dir / "backbone.png", title=title)
+                                 d["converged"], limits, out_dir / "backbone.png", title=title,
+                                 tip_amplitude_mm=d["tip_amplitude_mm"])
     return written

@@ -189,6 +189,12 @@ def read(path: Path, names: list[str] | None = None) -> dict[str, np.ndarray]:
         return {k: f[k][()] for k in names}
 
 
+def read_sample(path: Path, name: str, index: int = 0) -> np.ndarray:
+    """Sample ``index`` of the timed dataset ``name`` (one row read, not the dataset)."""
+    with h5py.File(path, "r", libver="latest", swmr=True) as f:
+        return np.asarray(f[name][index])
+
+
 def energy_matrix(path: Path) -> np.ndarray:
     """(n, 9) energies of a record, columns in the order of schema.ENERGY (a record of
     format 2 has no energy/material: zeros)."""
@@ -285,6 +291,10 @@ class Record:
     #: c_jj = phi_j^T C phi_j (1/s) of each projection mode: its material damping (zeros
     #: in a record of format 2)
     modal_damping_per_s: np.ndarray | None = None
+    #: the load node (0-based mesh node) and its unit direction (3,), from the record's
+    #: root attributes; None in a record written before they were stored
+    load_node: int | None = None
+    load_direction: np.ndarray | None = None
 
     @property
     def n_pairs(self) -> int:
@@ -327,6 +337,9 @@ def load(run_dir: str | Path, min_samples: int = MIN_SAMPLES) -> Record:
                 for attr, name in RECORD_FIELDS.items()
             }
             arrays.update(_modal_arrays(f, n))
+            if "load_node" in f.attrs:
+                arrays["load_node"] = int(f.attrs["load_node"])
+                arrays["load_direction"] = np.asarray(f.attrs["load_direction"], dtype=float)
     except (OSError, KeyError) as exc:
         raise InputError(str(path), f"not a readable slipdamp record ({exc})") from None
     if n < min_samples:
