@@ -18,7 +18,7 @@ from collections import Counter
 from pathlib import Path
 
 from ._version import __version__
-from .config import CASES, Config, case_config, config_hash, load_config, to_toml
+from .config import CASES, Config, case_config, config_hash, load_config, mode_label, to_toml
 from .errors import InputError, RecordWriteError, RunError, closest
 
 # Each command imports its job when it runs, so that ``slipdamp --help`` and the
@@ -573,6 +573,7 @@ def cmd_identify(args) -> int:
         write_backbone,
     )
 
+    mode = None if args.mode is None else mode_label(args.mode)
     sensor = None if args.sensor_mm is None else _float_list(args.sensor_mm, "--sensor-mm", 3)
     direction = None if args.direction is None else _float_list(args.direction, "--direction", 3)
     try:
@@ -580,11 +581,11 @@ def cmd_identify(args) -> int:
             if len(args.files) != 1:
                 raise InputError("FILE", "ring-down reads one file")
             b = ring_down_backbone(args.files[0], channel=args.channel, band_hz=_band(args.band),
-                                   mode=args.mode, sensor_mm=sensor, direction=direction)
+                                   mode=mode, sensor_mm=sensor, direction=direction)
         else:
             force = None if args.force_n is None else list(_float_list(args.force_n,
                                                                        "--force-n"))
-            b = stepped_sine_backbone(args.files, force, mode=args.mode, sensor_mm=sensor,
+            b = stepped_sine_backbone(args.files, force, mode=mode, sensor_mm=sensor,
                                       direction=direction)
     except InputError as exc:  # the library names its arguments; the CLI names its flags
         flag = {"band_hz": "--band", "series": args.files[0], "time": args.files[0],
@@ -635,7 +636,8 @@ def _parse_identify(sub) -> None:
                    "peak)")
     p.add_argument("--force-n", metavar="F1,F2,...",
                    help="stepped-sine: the force amplitude (N) of each file's level")
-    p.add_argument("--mode", metavar="LABEL", help="label of the mode, written to the backbone")
+    p.add_argument("--mode", metavar="LABEL",
+                   help="label of the mode, written to the backbone (any case: b1 is B1)")
     p.add_argument("--sensor-mm", metavar="X,Y,Z",
                    help="sensor point (mm), when the file does not give it")
     p.add_argument("--direction", metavar="X,Y,Z",

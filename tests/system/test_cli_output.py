@@ -9,21 +9,23 @@ must exit 0 with
 * no Python warning on stderr: no line naming a ``...Warning`` (a library's
   warning, e.g. tqdm's ``TqdmWarning: clamping frac to range [0, 1]`` that an
   overshooting progress count gave at 100 %), nor ``warning:`` of slipdamp's own;
-* no unrounded float on stdout: no number with more than :data:`MAX_DIGITS`
-  significant digits (a float printed by ``str`` shows 15 to 17, as
-  ``32.30281514900116`` did).
+* no ``nan``, ``inf`` or ``None`` on stdout, and no unrounded float: no number
+  with more than :data:`MAX_DIGITS` significant digits (a float printed by
+  ``str`` shows 15 to 17, as ``32.30281514900116`` did).
 
 ``reproduce`` is left out: its smallest form (``--quick``) runs twenty cases.
 """
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 from helpers import DEBOND, SHORT
 
@@ -90,6 +92,12 @@ def ws(tmp_path_factory) -> Path:
     (d / "tiny.toml").write_text(STUDY.replace('name = "tiny"',
                                                'name = "tiny"\nbase_config = "beam.toml"'))
     RESULTS["init"] = init
+    for i, zeta in ((1, 0.010), (2, 0.012)):  # H = 2 / (w0^2 - w^2 + 2 i zeta w0 w)
+        f = np.linspace(440.0, 500.0, 121)
+        w, w0 = 2 * np.pi * f, 2 * np.pi * 470.0
+        H = 2.0 / (w0**2 - w**2 + 2j * zeta * w0 * w)
+        (d / f"frf{i}.csv").write_text("frequency_hz,re_m_n,im_m_n\n" + "".join(
+            f"{a:.17g},{h.real:.17g},{h.imag:.17g}\n" for a, h in zip(f, H, strict=True)))
     RESULTS["run"] = slipdamp("run", "beam.toml", "--out", "run", "--no-figures", cwd=d)
     return d
 
@@ -112,6 +120,11 @@ COMMANDS = {
     "hbm": ["hbm", "beam.toml", "--frequency-hz", "300,320", "--amplitude-n", "1",
             "--harmonics", "1", "--out", "hbm", "--no-figure"],
     "study": ["study", "tiny.toml", "--out", "study", "--workers", "1", "--no-figures"],
+    # two stepped-sine levels of a 470-Hz mode (frf1.csv, frf2.csv), then the measured
+    # backbone laid over the computed one of nlmodes
+    "identify": ["identify", "stepped-sine", "frf1.csv", "frf2.csv", "--force-n", "1,2",
+                 "--mode", "b1", "--out", "ident"],
+    "compare": ["compare", "ident/backbone.json", "nl/backbone.json", "--out", "cmp"],
 }
 
 
@@ -124,6 +137,7 @@ def test_output_is_clean(ws, command):
     assert not WARNING.findall(r.stderr), r.stderr
     assert not unrounded(r.stdout), (unrounded(r.stdout), r.stdout)
     assert "Traceback" not in r.stderr
+    assert not re.findall(r"\b(?:nan|inf|None)\b", r.stdout), r.stdout
     if command == "run":
         # a unit with each figure, eta_n by n, and the bar at exactly 100 %
         assert "eta_1 " in r.stdout and "eta_6 " in r.stdout and " s simulated" in r.stdout
@@ -131,6 +145,8 @@ def test_output_is_clean(ws, command):
         assert "100%" in r.stderr.replace("\r", "\n").splitlines()[-2]
     if command == "nlmodes":  # the label in lower case is the label
         assert "mode B1 (stuck mode 1)" in r.stdout
+    if command == "identify":
+        assert json.loads((ws / "ident" / "backbone.json").read_text())["mode"] == "B1"
     if command == "hbm":  # the progress is on stderr, the curve's summary on stdout
         assert "F = 1 N: " in r.stdout and "all stable" in r.stdout
         assert "INCOMPLETE" not in r.stdout

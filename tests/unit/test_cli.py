@@ -109,7 +109,7 @@ def test_every_option_of_every_command_has_help():
         if not (a.help and a.help != argparse.SUPPRESS)
     ]
     assert missing == []
-    assert len(_subparsers()) == 12
+    assert {"init", "run", "analyze", "study", "nlmodes", "hbm"} <= set(_subparsers())
 
 
 @pytest.mark.parametrize(

@@ -94,9 +94,12 @@ def format_backbone(b: Backbone) -> str:
                                                                           np.nan)
     z_sd = b.damping_ratio_sd if b.damping_ratio_sd is not None else np.full(f_sd.size, np.nan)
     step = max(1, b.amplitude_mm.size // 20)
+    def sd(x: float, width: int) -> str:  # "-" where the method gives no spread
+        return f"{x:>{width}.2g}" if np.isfinite(x) else f"{'-':>{width}}"
+
     for i in range(0, b.amplitude_mm.size, step):
-        lines.append(f"{b.amplitude_mm[i]:>15.4g} {b.frequency_hz[i]:>11.5g} {f_sd[i]:>9.2g} "
-                     f"{100 * b.damping_ratio[i]:>9.4g} {100 * z_sd[i]:>8.2g}")
+        lines.append(f"{b.amplitude_mm[i]:>15.4g} {b.frequency_hz[i]:>11.5g} {sd(f_sd[i], 9)} "
+                     f"{100 * b.damping_ratio[i]:>9.4g} {sd(100 * z_sd[i], 8)}")
     if step > 1:
         lines.append(f"(every {step}th of {b.amplitude_mm.size} points; all in backbone.csv)")
     lines += [f"note: {n}" for n in b.notes]
