@@ -3,6 +3,7 @@ a study overview whose running runs never outnumber the workers."""
 
 from __future__ import annotations
 
+import io
 import json
 import re
 import warnings
@@ -79,3 +80,30 @@ def test_the_overview_counts_started_runs_not_labels(capsys):
     assert "1 queued" in line
     _Overview(4, 2, True, cluster=True).show(statuses)
     assert re.search(r"1 runs on the cluster", capsys.readouterr().err)
+
+
+class _Terminal(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_the_hbm_progress_line_is_erased_on_a_terminal():
+    """On a terminal the line is rewritten in place and erased by close (each curve's
+    summary and an interrupt call it), so no partial line is left; in a log each
+    progress line is whole and close writes nothing."""
+    from slipdamp.jobs.hbm import ProgressLine
+
+    term, out = _Terminal(), io.StringIO()
+    line = ProgressLine(term, interval_s=0.0, out=out)
+    line.point(1.0, 12, 301.5)
+    line.point(1.0, 14, 302.25)
+    line.close()
+    line.close()  # nothing left to erase
+    assert term.getvalue() == ("\r\033[KF = 1 N: 12 points, 301.500 Hz"
+                               "\r\033[KF = 1 N: 14 points, 302.250 Hz\r\033[K")
+    assert out.getvalue() == ""
+    log = io.StringIO()
+    line = ProgressLine(log, log_interval_s=0.0)
+    line.point(1.0, 12, 301.5)
+    line.close()
+    assert log.getvalue() == "F = 1 N: 12 points, 301.500 Hz\n"
