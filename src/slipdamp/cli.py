@@ -11,14 +11,15 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import sys
 import time
 from collections import Counter
 from pathlib import Path
 
 from ._version import __version__
-from .config import CASES, Config, case_config, config_hash, load_config, to_toml
-from .errors import InputError, RecordWriteError, RunError
+from .config import CASES, Config, case_config, config_hash, load_config, mode_label, to_toml
+from .errors import InputError, RecordWriteError, RunError, closest
 
 # Each command imports its job when it runs, so that ``slipdamp --help`` and the
 # quick commands start in a fraction of a second (the solvers pull in numba,
@@ -43,16 +44,26 @@ HBM_HARMONICS = 3
 HBM_CUTOFF_HZ = 5000.0
 
 
+#: the named cases, for the help texts
+CASE_NAMES = ", ".join(CASES)
+
+
 def _add_config(p: argparse.ArgumentParser) -> None:
     p.add_argument("config", nargs="?", metavar="CONFIG", help="TOML configuration file")
-    p.add_argument("--case", choices=list(CASES), help="use a named case instead of CONFIG")
+    p.add_argument("--case", choices=list(CASES), metavar="NAME",
+                   help=f"use a named case instead of CONFIG: {CASE_NAMES}")
+    _add_set(p)
+
+
+def _add_set(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--set",
         dest="overrides",
         action="append",
         default=[],
         metavar="KEY=VALUE",
-        help="override a key (dotted, TOML literal value), repeatable",
+        help="override a key (dotted, TOML literal value, list items by index: "
+        "debond.0.x_mm=[100,200]), repeatable; keys in docs/config.md",
     )
 
 
@@ -182,7 +193,11 @@ def cmd_hbm(args) -> int:
     )
     print(setup.describe())
     out = _out_dir(args.out)
-    result = run_hbm(setup, progress=ProgressLine(sys.stdout))
+    progress = ProgressLine(sys.stderr, out=sys.stdout)
+    try:
+        result = run_hbm(setup, progress=progress)
+    finally:  # an interrupt leaves no partial progress line on the terminal
+        progress.close()
     for p in write_hbm(result, out, figure=not args.no_figure):
         print(f"wrote {p}")
     for c in result.failed:
@@ -223,25 +238,8 @@ def cmd_export_inp(args) -> int:
     return 0
 
 
-#: summary keys ``slipdamp run`` prints
-RUN_KEYS = (
-    "n_dofs",
-    "n_contact_pairs",
-    "dt_s",
-    "n_steps",
-    "t_end_s",
-    "integration_wall_time_s",
-    "us_per_step",
-    "fde_j",
-    "afdp_w",
-    "energy_balance_error",
-    "fraction_open",
-    "fraction_stick",
-    "fraction_slip",
-)
-
-
 def cmd_run(args) -> int:
+    from .jobs.console import run_text
     from .jobs.run import check_out_dir, run
 
     cfg = _config(args)
@@ -251,14 +249,9 @@ def cmd_run(args) -> int:
     check_out_dir(out, args.resume, args.overwrite)
     outcome = run(cfg, out, resume=args.resume, overwrite=args.overwrite, progress=not args.quiet,
                   figures=not args.no_figures)
-    summary = outcome.summary
-    for k in RUN_KEYS:
-        print(f"{k:>24}: {summary[k]}")
+    print(run_text(outcome.summary))
     if outcome.analysis_error:
         print(f"warning: analysis skipped: {outcome.analysis_error}", file=sys.stderr)
-    elif summary.get("eta_n") is not None:
-        print(f"{'f1_hz':>24}: {summary['f1_hz']}")
-        print(f"{'eta_n':>24}: " + " ".join(f"{v:.3g}" for v in summary["eta_n"]))
     written = ", ".join(f"{out}/{name}" for name in outcome.written)
     print(f"wrote {written}")
     return 0
@@ -267,20 +260,14 @@ def cmd_run(args) -> int:
 def cmd_analyze(args) -> int:
     from .analysis import AnalysisOptions
     from .jobs.analyze import analyze
+    from .jobs.console import analysis_text
 
     run_dir = Path(args.dir)
     if not run_dir.is_dir():
         raise InputError(str(run_dir), "not a directory")
     opts = AnalysisOptions(estimator=args.estimator, window=args.window, pair=args.pair)
     a = analyze(run_dir, args.pristine, opts, figures=not args.no_figures)
-    peaks = ", ".join(f"{k} {v:.2f} Hz" for k, v in a.frf_peaks_hz.items())
-    print(f"{'f1_hz':>24}: {a.f1_hz:.3f} ({a.f1_source})")
-    print(f"{'frf_peaks':>24}: {peaks}")
-    print(f"{'afdp_w':>24}: {a.afdp_w:.4g}")
-    print(f"{'se_rms_1':>24}: {a.se_rms_1:.4g}")
-    print(f"{'eta_n':>24}: " + " ".join(f"{v:.3g}" for v in a.eta_n))
-    if a.nse is not None:
-        print(f"{'nse':>24}: {a.nse:.4f}")
+    print(analysis_text(a))
     print(
         f"wrote {run_dir / 'analysis.json'}"
         + ("" if args.no_figures else f" and {run_dir / 'figures'}/")
@@ -377,7 +364,19 @@ class _Parser(argparse.ArgumentParser):
     """argparse with the one-line ``error:`` message of the exit-status contract."""
 
     def error(self, message: str):  # noqa: D401 - argparse API
-        self.exit(2, f"error: {self.prog}: {message} (see --help)\n")
+        self.exit(2, f"error: {self.prog}: {_suggest_choice(message)} (see --help)\n")
+
+
+_INVALID_CHOICE = re.compile(r"invalid choice: '(?P<word>[^']*)' \(choose from (?P<known>.*)\)$")
+
+
+def _suggest_choice(message: str) -> str:
+    """argparse's ``invalid choice: 'x' (choose from ...)`` with a "did you mean"."""
+    m = _INVALID_CHOICE.search(message)
+    if m is None:
+        return message
+    near = closest(m["word"], re.findall(r"'([^']*)'", m["known"]))
+    return message + ("" if near is None else f"; did you mean {near!r}?")
 
 
 def _add_workers(p: argparse.ArgumentParser) -> None:
@@ -390,8 +389,9 @@ def _add_workers(p: argparse.ArgumentParser) -> None:
 
 def _parse_init(sub) -> None:
     p = sub.add_parser("init", help="print the TOML of a named case")
-    p.add_argument("--case", dest="case_name", required=True, choices=list(CASES))
-    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    p.add_argument("--case", dest="case_name", required=True, choices=list(CASES), metavar="NAME",
+                   help=f"the named case: {CASE_NAMES}")
+    _add_set(p)
     p.set_defaults(func=cmd_init)
 
 
@@ -404,7 +404,8 @@ def _parse_validate(sub) -> None:
 def _parse_modes(sub) -> None:
     p = sub.add_parser("modes", help="modal analysis: DIR/modes.json and mode-shape figures")
     _add_config(p)
-    p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="output directory (created): modes.json, mode_shapes.png")
     p.add_argument("--no-figure", action="store_true", help="skip the mode-shape figures")
     p.set_defaults(func=cmd_modes)
 
@@ -416,7 +417,9 @@ def _parse_nlmodes(sub) -> None:
         "DIR/backbone.json and DIR/backbone.png",
     )
     _add_config(p)
-    p.add_argument("--mode", required=True, metavar="LABEL", help="mode label: B1, T1, ...")
+    p.add_argument("--mode", required=True, metavar="LABEL",
+                   help="label of a stuck-interface mode, as `slipdamp modes` prints it: B1, T1, "
+                   "... (any case: b1 is B1)")
     p.add_argument("--method", choices=NLMODES_METHODS, default="epmc",
                    help="extended periodic motion concept (default) or quasi-static modal analysis")
     p.add_argument(
@@ -430,7 +433,8 @@ def _parse_nlmodes(sub) -> None:
                    help=f"epmc: harmonics 0..H (default {NLMODES_HARMONICS})")
     p.add_argument("--cutoff-hz", type=float, default=NLMODES_CUTOFF_HZ, metavar="F",
                    help=f"open-interface modes kept up to F (default {NLMODES_CUTOFF_HZ:g} Hz)")
-    p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="output directory (created): backbone.json, backbone.png")
     p.add_argument("--no-figure", action="store_true", help="skip DIR/backbone.png")
     p.set_defaults(func=cmd_nlmodes)
 
@@ -453,7 +457,8 @@ def _parse_hbm(sub) -> None:
                    help="overlay the sweep FRF |H| x F of this run (its analysis.h5)")
     p.add_argument("--cutoff-hz", type=float, default=HBM_CUTOFF_HZ, metavar="F",
                    help=f"open-interface modes kept up to F (default {HBM_CUTOFF_HZ:g} Hz)")
-    p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="output directory (created): frf.json, frf.png")
     p.add_argument("--no-figure", action="store_true", help="skip DIR/frf.png")
     p.set_defaults(func=cmd_hbm)
 
@@ -461,7 +466,8 @@ def _parse_hbm(sub) -> None:
 def _parse_show(sub) -> None:
     p = sub.add_parser("show", help="draw the model schematic (PNG, SVG or PDF)")
     _add_config(p)
-    p.add_argument("--out", required=True, metavar="FILE")
+    p.add_argument("--out", required=True, metavar="FILE",
+                   help="the figure to write; its suffix (.png, .svg or .pdf) sets the format")
     p.set_defaults(func=cmd_show)
 
 
@@ -471,7 +477,8 @@ def _parse_export_inp(sub) -> None:
         help="write a CalculiX input deck (default: the *FREQUENCY step, debonded surfaces free)",
     )
     _add_config(p)
-    p.add_argument("--out", required=True, metavar="FILE.inp")
+    p.add_argument("--out", required=True, metavar="FILE.inp",
+                   help="the input deck to write (CalculiX/ABAQUS, suffix .inp)")
     p.add_argument("--step", choices=INP_STEPS, help="frequency (default) or transient")
     p.add_argument(
         "--interface",
@@ -493,7 +500,9 @@ def _parse_export_inp(sub) -> None:
 def _parse_run(sub) -> None:
     p = sub.add_parser("run", help="transient run: DIR/results.h5 and DIR/summary.json")
     _add_config(p)
-    p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="run directory (created): config.toml, results.h5, fields.h5, "
+                   "summary.json and the analysis")
     p.add_argument("--resume", action="store_true", help="continue from DIR/checkpoint.npz")
     p.add_argument("--overwrite", action="store_true", help="replace a run already in DIR")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -506,13 +515,14 @@ def _parse_analyze(sub) -> None:
     p = sub.add_parser("analyze", help="dissipation analysis of a run: analysis.json, figures")
     p.add_argument("dir", metavar="DIR", help="run directory (holds results.h5)")
     p.add_argument("--pristine", metavar="DIR", help="pristine run of the same sweep, for NSE")
-    p.add_argument("--estimator", choices=("H1", "H2"), default="H1")
+    p.add_argument("--estimator", choices=("H1", "H2"), default="H1", type=str.upper,
+                   help="FRF estimator: H1 = S_fx / S_ff (default), H2 = S_xx / S_xf")
     p.add_argument("--window", default="hann", help="FRF window (scipy name, or exponential:R)")
     p.add_argument(
         "--pair", type=int, default=None,
         help="pair of the loop figures (default: most dissipative)",
     )
-    p.add_argument("--no-figures", action="store_true")
+    p.add_argument("--no-figures", action="store_true", help="skip DIR/figures/")
     p.set_defaults(func=cmd_analyze)
 
 
@@ -522,7 +532,8 @@ def _parse_export(sub) -> None:
         help="export a run: uff (UFF 58 time series, and the FRF of an analysed run), "
         "vtk (ParaView time series, modes)",
     )
-    p.add_argument("format", choices=("uff", "vtk"))
+    p.add_argument("format", choices=("uff", "vtk"),
+                   help="uff: UFF 58 time series (and FRF); vtk: ParaView time series and modes")
     p.add_argument("dir", metavar="DIR", help="run directory (holds results.h5)")
     p.add_argument(
         "--out", default=None, metavar="PATH",
@@ -562,6 +573,7 @@ def cmd_identify(args) -> int:
         write_backbone,
     )
 
+    mode = None if args.mode is None else mode_label(args.mode)
     sensor = None if args.sensor_mm is None else _float_list(args.sensor_mm, "--sensor-mm", 3)
     direction = None if args.direction is None else _float_list(args.direction, "--direction", 3)
     try:
@@ -569,11 +581,11 @@ def cmd_identify(args) -> int:
             if len(args.files) != 1:
                 raise InputError("FILE", "ring-down reads one file")
             b = ring_down_backbone(args.files[0], channel=args.channel, band_hz=_band(args.band),
-                                   mode=args.mode, sensor_mm=sensor, direction=direction)
+                                   mode=mode, sensor_mm=sensor, direction=direction)
         else:
             force = None if args.force_n is None else list(_float_list(args.force_n,
                                                                        "--force-n"))
-            b = stepped_sine_backbone(args.files, force, mode=args.mode, sensor_mm=sensor,
+            b = stepped_sine_backbone(args.files, force, mode=mode, sensor_mm=sensor,
                                       direction=direction)
     except InputError as exc:  # the library names its arguments; the CLI names its flags
         flag = {"band_hz": "--band", "series": args.files[0], "time": args.files[0],
@@ -624,7 +636,8 @@ def _parse_identify(sub) -> None:
                    "peak)")
     p.add_argument("--force-n", metavar="F1,F2,...",
                    help="stepped-sine: the force amplitude (N) of each file's level")
-    p.add_argument("--mode", metavar="LABEL", help="label of the mode, written to the backbone")
+    p.add_argument("--mode", metavar="LABEL",
+                   help="label of the mode, written to the backbone (any case: b1 is B1)")
     p.add_argument("--sensor-mm", metavar="X,Y,Z",
                    help="sensor point (mm), when the file does not give it")
     p.add_argument("--direction", metavar="X,Y,Z",
@@ -647,9 +660,12 @@ def _parse_compare(sub) -> None:
 def _parse_study(sub) -> None:
     p = sub.add_parser("study", help="parametric study: run, compare, overlay the cases")
     p.add_argument("file", nargs="?", metavar="STUDY.toml", help="study file")
-    p.add_argument("--builtin", choices=BUILTIN_STUDIES)
+    p.add_argument("--builtin", choices=BUILTIN_STUDIES, metavar="NAME",
+                   help=f"a built-in study instead of STUDY.toml: {', '.join(BUILTIN_STUDIES)}")
     p.add_argument("--quick", action="store_true", help="coarse mesh, short sweep (built-ins)")
-    p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="study directory (created): cases/, study.json, comparison.json, "
+                   "tables.md, figures/")
     p.add_argument("--no-figures", action="store_true",
                    help="no figures of the cases nor overlays of the study")
     _add_workers(p)
@@ -658,7 +674,9 @@ def _parse_study(sub) -> None:
 
 def _parse_reproduce(sub) -> None:
     p = sub.add_parser("reproduce", help="the main job: reproduce the paper's results")
-    p.add_argument("--out", default="results", metavar="DIR")
+    p.add_argument("--out", default="results", metavar="DIR",
+                   help="output directory (created; default results): report.html and "
+                   "everything it is built from")
     p.add_argument("--quick", action="store_true", help="coarse meshes, 0.1-s sweeps (minutes)")
     p.add_argument(
         "--solver", default="reduced", choices=SOLVER_KINDS,

@@ -88,15 +88,24 @@ class _Signals:
             signal.signal(s, h)
 
 
-def _progress(total: float, enabled: bool):
+def _progress(n_samples: int, sample_rate: float, enabled: bool):
+    """The progress bar of a record of ``n_samples``: counted in sample intervals
+    (integers, sample 0 being t = 0, so the last sample is ``n_samples - 1``
+    intervals in) and shown in simulated seconds (``unit_scale``)."""
     return tqdm(
-        total=total,
+        total=n_samples - 1,
         unit="s sim",
+        unit_scale=1.0 / sample_rate,
         disable=not enabled,
         mininterval=1.0,
         dynamic_ncols=True,
         bar_format="{l_bar}{bar}| {n:.3f}/{total:.3f} s [{elapsed}<{remaining}{postfix}]",
     )
+
+
+def _reached(sample: int) -> int:
+    """Sample intervals simulated once samples 0 .. ``sample`` - 1 are recorded."""
+    return max(0, sample - 1)
 
 
 @dataclass(frozen=True)
@@ -164,13 +173,13 @@ def run(
     out = Path(out)
     check_out_dir(out, resume, overwrite)
     t_start = time.perf_counter()
+    model = build_model(cfg) if model is None else model
+    basis = modal_basis(model)
+    modal = modal_input(cfg, model, basis)  # InputError for an excitation.mode it has not
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise InputError(str(out), f"cannot be created as a directory ({exc.strerror})") from None
-    model = build_model(cfg) if model is None else model
-    basis = modal_basis(model)
-    modal = modal_input(cfg, model, basis)
     step_cfg = cfg
     res_path = out / "results.h5"
     if resume and res_path.exists() and cfg.solver.kind == "reduced":
@@ -330,12 +339,11 @@ def _integrate(solver, cfg, problem, state, writer, balance, out, chash, progres
     grid = problem.grid
     ck_path, fields_path = out / "checkpoint.npz", out / "fields.h5"
     every = max(1, round(FIELD_INTERVAL_S * grid.sample_rate))
-    dur = (grid.n_samples - 1) / grid.sample_rate
     chunk = FIRST_CHUNK
     integ = 0.0
     last_ck = time.perf_counter()
-    bar = _progress(dur, progress)
-    bar.update(max(0, state.sample - 1) / grid.sample_rate)  # sample 0 is t = 0
+    bar = _progress(grid.n_samples, grid.sample_rate, progress)
+    bar.update(_reached(state.sample))
     with _Signals() as sigs, bar:
         while state.sample < grid.n_samples:
             t0 = time.perf_counter()
@@ -351,7 +359,7 @@ def _integrate(solver, cfg, problem, state, writer, balance, out, chash, progres
             done = state.sample - s0
             chunk = max(1, int(done * CHUNK_WALL_S / max(dt_wall, 1e-3)))
             t_sim = (state.sample - 1) / grid.sample_rate
-            bar.update(done / grid.sample_rate)
+            bar.update(_reached(state.sample) - bar.n)
             f_now = float(instantaneous_frequency(t_sim, problem.exc))
             bar.set_postfix_str(
                 (f"f={f_now:.0f} Hz, " if np.isfinite(f_now) else "")
