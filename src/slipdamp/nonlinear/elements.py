@@ -13,16 +13,23 @@ small state vector; :meth:`step` is one increment of the law (a quasi-static
 load step, or one time sample of the AFT march) with the derivatives of the
 force and of the new state by u and by the old state, which the AFT
 (aft.py) chains into the exact Jacobian of the periodic forces.
+
+The three laws are also compiled, one instance at a time (:func:`jenkins_law`,
+:func:`unilateral_law`, :func:`pair_law`, the same arithmetic as the
+vectorised :meth:`step`), for the AFT's compiled march; :meth:`compiled`
+gives an element's law and its parameters per instance.
 """
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple, Protocol
 
+import numba
 import numpy as np
 
 from ..contact.law import FrictionLaw
-from ..contact.normal import LINEAR_LAW, NormalLaw, normal_arrays
+from ..contact.normal import LINEAR_LAW, NormalLaw, normal_arrays, normal_response
 
 #: :meth:`stick_state` moves a history this fraction inside the slip limit
 STICK_MARGIN = 1e-9
@@ -64,6 +71,143 @@ class Element(Protocol):
         ...
 
 
+class CompiledLaw(NamedTuple):
+    """An element's law as the compiled AFT march takes it (aft.py)."""
+
+    law: object  #: a compiled law (jenkins_law, unilateral_law or pair_law)
+    params: np.ndarray  #: (count, n_params) parameters of each instance
+    normal_law: NormalLaw  #: the normal law (only pair_law reads it)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def jenkins_law(u, s, p, nl, f, s_new, f_u, f_s, s_u, s_s):
+    """One Jenkins instance: u (1,) from state s (1,), p = (kt, fs).
+
+    Fills f (1,), s_new (1,) and the derivatives f_u (1, 1), f_s (1, 1),
+    s_u (1, 1), s_s (1, 1) (:class:`Jenkins`).
+    """
+    kt, fs = p[0], p[1]
+    trial = kt * (u[0] - s[0])
+    if abs(trial) <= fs:
+        f[0] = trial
+        s_new[0] = s[0]
+        f_u[0, 0] = kt
+        f_s[0, 0] = -kt
+        s_u[0, 0] = 0.0
+        s_s[0, 0] = 1.0
+    else:
+        sg = 1.0 if trial > 0.0 else (-1.0 if trial < 0.0 else 0.0)
+        f[0] = sg * fs
+        s_new[0] = u[0] - f[0] / kt
+        f_u[0, 0] = 0.0
+        f_s[0, 0] = -0.0
+        s_u[0, 0] = 1.0
+        s_s[0, 0] = 0.0
+
+
+@numba.njit(cache=True, error_model="numpy")
+def unilateral_law(u, s, p, nl, f, s_new, f_u, f_s, s_u, s_s):
+    """One unilateral spring: f = k (u - gap) for u > gap, p = (k, gap); no state."""
+    k, gap = p[0], p[1]
+    if u[0] > gap:
+        f[0] = k * (u[0] - gap)
+        f_u[0, 0] = k
+    else:
+        f[0] = 0.0
+        f_u[0, 0] = 0.0
+
+
+@numba.njit(cache=True, error_model="numpy")
+def pair_law(u, s, p, nl, f, s_new, f_u, f_s, s_u, s_s):
+    """One contact pair (:class:`ContactPairs`): u = (g_N, g_T1, g_T2), s = the slip w (2,),
+    p = (A, eps_N, eps_T,max, gap, mu, gamma, stick_ratio), ``nl`` the normal law.
+
+    Fills f (3,) = A (-p_N, tau_1, tau_2), the new slip s_new (2,) and f_u (3, 3),
+    f_s (3, 2), s_u (2, 3), s_s (2, 2).
+    """
+    A, eps_n, eps_t_max, gap, mu, gamma, ratio = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
+    g = u[0] + gap
+    closed, pn, kn, cn = normal_response(-g, eps_n, nl)
+    limit = mu * pn
+    if ratio > 0.0:
+        kt_free = ratio * kn
+        dkt_free = -ratio * cn
+    else:
+        kt_free = limit / gamma
+        dkt_free = -mu * kn / gamma
+    capped = kt_free > eps_t_max
+    kt = eps_t_max if capped else kt_free
+    dkt = 0.0 if (capped or not closed) else dkt_free
+    e0 = u[1] - s[0]
+    e1 = u[2] - s[1]
+    r = math.sqrt(e0 * e0 + e1 * e1)
+    stick = closed and (kt * r <= limit) and (limit > 0.0)
+    sl = closed and (not stick) and (r > 0.0) and (limit > 0.0)
+    t0 = t1 = 0.0
+    tg0 = tg1 = 0.0
+    te00 = te01 = te10 = te11 = 0.0
+    # the slip state: w = g_T - g_e (g_e = e in stick, tau / k_T in slip, 0 open)
+    s_new[0] = u[1]
+    s_new[1] = u[2]
+    for i in range(2):
+        for j in range(3):
+            s_u[i, j] = 0.0
+        s_s[i, 0] = 0.0
+        s_s[i, 1] = 0.0
+    s_u[0, 1] = 1.0
+    s_u[1, 2] = 1.0
+    if stick:
+        t0, t1 = kt * e0, kt * e1
+        tg0, tg1 = dkt * e0, dkt * e1
+        te00 = te11 = kt
+        s_new[0] = s[0]
+        s_new[1] = s[1]
+        s_u[0, 1] = 0.0
+        s_u[1, 2] = 0.0
+        s_s[0, 0] = 1.0
+        s_s[1, 1] = 1.0
+    elif sl:
+        n0, n1 = e0 / r, e1 / r
+        t0, t1 = limit * n0, limit * n1
+        tg0, tg1 = -mu * kn * n0, -mu * kn * n1
+        q = limit / r
+        te00 = q * (1.0 - n0 * n0)
+        te01 = q * (0.0 - n0 * n1)
+        te10 = q * (0.0 - n1 * n0)
+        te11 = q * (1.0 - n1 * n1)
+        inv = 1.0 / kt
+        s_new[0] = u[1] - t0 * inv
+        s_new[1] = u[2] - t1 * inv
+        s_u[0, 1] = 1.0 - te00 * inv
+        s_u[0, 2] = 0.0 - te01 * inv
+        s_u[1, 1] = 0.0 - te10 * inv
+        s_u[1, 2] = 1.0 - te11 * inv
+        s_u[0, 0] = -tg0 * inv + t0 * (dkt * inv * inv)
+        s_u[1, 0] = -tg1 * inv + t1 * (dkt * inv * inv)
+        s_s[0, 0] = te00 * inv
+        s_s[0, 1] = te01 * inv
+        s_s[1, 0] = te10 * inv
+        s_s[1, 1] = te11 * inv
+    f[0] = -A * pn
+    f[1] = A * t0
+    f[2] = A * t1
+    f_u[0, 0] = A * kn if closed else 0.0
+    f_u[0, 1] = 0.0
+    f_u[0, 2] = 0.0
+    f_u[1, 0] = A * tg0
+    f_u[2, 0] = A * tg1
+    f_u[1, 1] = A * te00
+    f_u[1, 2] = A * te01
+    f_u[2, 1] = A * te10
+    f_u[2, 2] = A * te11
+    f_s[0, 0] = 0.0
+    f_s[0, 1] = 0.0
+    f_s[1, 0] = -A * te00
+    f_s[1, 1] = -A * te01
+    f_s[2, 0] = -A * te10
+    f_s[2, 1] = -A * te11
+
+
 def _rows(q, n_rows_per: int) -> np.ndarray:
     q = np.atleast_2d(np.asarray(q, dtype=float))
     if q.shape[0] % n_rows_per:
@@ -100,6 +244,10 @@ class Jenkins:
 
     def stick_state(self, u, state):
         return u - (1.0 - STICK_MARGIN) * (u - state)
+
+    def compiled(self) -> CompiledLaw:
+        """The compiled law and (kt, fs) per instance."""
+        return CompiledLaw(jenkins_law, np.column_stack([self.kt, self.fs]), LINEAR_LAW)
 
     def step(self, u, state) -> Step:
         u, w = u[:, 0], state[:, 0]
@@ -143,6 +291,10 @@ class UnilateralSpring:
 
     def stick_state(self, u, state):
         return state
+
+    def compiled(self) -> CompiledLaw:
+        """The compiled law and (k, gap) per instance."""
+        return CompiledLaw(unilateral_law, np.column_stack([self.k, self.gap]), LINEAR_LAW)
 
     def step(self, u, state) -> Step:
         on = u[:, 0] > self.gap
@@ -210,6 +362,14 @@ class ContactPairs:
     def stick_state(self, u, state):
         gt = u[:, 1:3]
         return gt - (1.0 - STICK_MARGIN) * (gt - state)
+
+    def compiled(self) -> CompiledLaw:
+        """The compiled law and (A, eps_N, eps_T,max, gap, mu, gamma, stick_ratio) per pair."""
+        m = self.count
+        p = np.column_stack([self.area, self.eps_n, self.eps_t_max, self.gap,
+                             np.full(m, self.mu), np.full(m, self.law.gamma),
+                             np.full(m, self.law.stick_ratio)])
+        return CompiledLaw(pair_law, p, self.normal_law)
 
     def step(self, u, state) -> Step:
         m = self.count
