@@ -3,8 +3,12 @@
 The model is reduced to a frequency-domain system (nonlinear/fe.py), the mode
 is found among its stuck linear modes by its label (B1, T1, ...), and its
 frequency and damping ratio are traced against amplitude by the extended
-periodic motion concept (nonlinear/epmc.py, harmonics 0..H) or quasi-static
-modal analysis (nonlinear/qsma.py).  Amplitudes are those of the
+periodic motion concept (nonlinear/epmc.py) or quasi-static modal analysis
+(nonlinear/qsma.py).  EPMC's harmonics are chosen (nonlinear/truncation.py):
+the backbone is traced at harmonics 0..DEFAULT_HARMONICS and the level of
+largest damping raised by two harmonics at a time until its damping ratio
+changes by less than truncation.TOLERANCE; ``--harmonics H`` fixes 0..H
+everywhere instead.  Amplitudes are those of the
 mass-normalised modal coordinate, a (kg^0.5 m); left out, they are
 :data:`~slipdamp.nonlinear.fe.DEFAULT_LEVELS` log-spaced levels from the
 stuck limit to gross slip or the first opening (fe.default_amplitudes).
@@ -16,7 +20,13 @@ DIR/backbone.json  written atomically: mode, method, amplitude, tip_amplitude_mm
                    (the linear mode with the interface stuck at its static
                    state), open_frequency_hz and bonded_frequency_hz
                    (slipdamp's open and bonded limits of the same label, null
-                   when the label is not among them), harmonics, cutoff_hz and
+                   the label is not among them), harmonics (every harmonic
+                   used), harmonics_choice ("adaptive" or "fixed"),
+                   harmonic_sets (each level's set),
+                   damping_ratio_truncation_error (estimated relative error
+                   of each level's damping ratio, null where not estimated),
+                   peak (index, damping_ratio, harmonics and
+                   truncation_error of the largest damping), cutoff_hz and
                    the model's sizes
 DIR/backbone.png   the two-panel figure (figures/backbone.py)
 
@@ -50,9 +60,11 @@ from ..nonlinear.fe import (
     mode_index,
 )
 from ..nonlinear.qsma import qsma
+from ..nonlinear.truncation import TOLERANCE, adaptive_epmc
 
 METHODS = ("epmc", "qsma")
-#: harmonics 0..DEFAULT_HARMONICS of an EPMC backbone
+#: harmonics 0..DEFAULT_HARMONICS of an EPMC backbone's scan, raised where the
+#: damping peaks unless --harmonics fixes them (module docstring)
 DEFAULT_HARMONICS = 3
 
 
@@ -86,7 +98,8 @@ class NLModesSetup:
     label: str  #: the mode's label
     mode: int  #: its index among the stuck modes
     method: str
-    harmonics: int | None  #: H of EPMC (0..H); None for QSMA
+    harmonics: int | None  #: H of EPMC (0..H; the scan's when adaptive); None for QSMA
+    adaptive: bool  #: EPMC with the harmonics chosen (truncation.py)
     amplitudes: np.ndarray  #: modal amplitudes (kg^0.5 m)
     stuck_hz: float
     open_hz: float | None
@@ -98,6 +111,9 @@ class NLModesSetup:
         a = self.amplitudes
         method = "EPMC" if self.method == "epmc" else "QSMA"
         harm = f", harmonics 0..{self.harmonics}" if self.harmonics is not None else ""
+        if self.adaptive:
+            harm += (f", raised at the damping peak until zeta changes by less than "
+                     f"{100 * TOLERANCE:g} %")
         lims = f"stuck {self.stuck_hz:.3f} Hz"
         if self.open_hz is not None:
             lims += f", open {self.open_hz:.3f} Hz"
@@ -147,7 +163,8 @@ def prepare_nlmodes(
         Modal amplitudes (kg^0.5 m), positive and ascending; default
         ``levels`` automatic ones (module docstring).
     harmonics : int, optional
-        EPMC's highest harmonic H (0..H); default :data:`DEFAULT_HARMONICS`.
+        EPMC's highest harmonic H (0..H) at every level; default: chosen
+        (module docstring, starting from :data:`DEFAULT_HARMONICS`).
     cutoff_hz : float
         Open modes kept (nonlinear/fe.py).
     levels : int, optional
@@ -163,6 +180,7 @@ def prepare_nlmodes(
         raise InputError("--method", f"unknown method {method!r}; known: {', '.join(METHODS)}")
     if method == "qsma" and harmonics is not None:
         raise InputError("--harmonics", "applies to --method epmc only")
+    adaptive = method == "epmc" and harmonics is None
     if method == "epmc":
         harmonics = DEFAULT_HARMONICS if harmonics is None else harmonics
         if harmonics < 1:
@@ -196,7 +214,7 @@ def prepare_nlmodes(
     stuck_hz = float(fe.system.stuck_modes().omega[i]) / (2 * np.pi)
     return NLModesSetup(
         cfg=cfg, name=name, model=model, fe=fe, label=mode, mode=i, method=method,
-        harmonics=harmonics if method == "epmc" else None,
+        harmonics=harmonics if method == "epmc" else None, adaptive=adaptive,
         amplitudes=np.asarray(amplitudes, dtype=float), stuck_hz=stuck_hz,
         open_hz=fe.open_limit_hz.get(mode), bonded_hz=fe.bonded_limit_hz.get(mode),
     )
@@ -220,6 +238,13 @@ class NLModesResult:
             "mode_index": s.mode,
             "method": s.method,
             "harmonics": list(b.harmonics.orders) if b.harmonics is not None else None,
+            "harmonics_choice": (None if s.method != "epmc"
+                                 else "adaptive" if s.adaptive else "fixed"),
+            "harmonics_tolerance": TOLERANCE if s.adaptive else None,
+            "harmonic_sets": (None if b.level_harmonics is None
+                              else [list(h) for h in b.level_harmonics]),
+            "damping_ratio_truncation_error": b.zeta_error,
+            "peak": _peak(b),
             "cutoff_hz": fe.cutoff_hz,
             "n_open_modes": fe.n_modes,
             "n_contact_pairs": fe.n_pairs,
@@ -237,6 +262,21 @@ class NLModesResult:
             "bonded_frequency_hz": s.bonded_hz,
             "wall_time_s": self.wall_time_s,
         }
+
+
+def _peak(b: Backbone) -> dict | None:
+    """The level of largest damping among the converged ones, its set and error estimate."""
+    if not b.converged.any():
+        return None
+    i = int(np.argmax(np.where(b.converged, b.zeta, -np.inf)))
+    return {
+        "index": i,
+        "amplitude": b.amplitude[i],
+        "damping_ratio": b.zeta[i],
+        "frequency_hz": b.omega[i] / (2 * np.pi),
+        "harmonics": None if b.level_harmonics is None else list(b.level_harmonics[i]),
+        "truncation_error": None if b.zeta_error is None else b.zeta_error[i],
+    }
 
 
 def _tip_amplitude(b: Backbone, load_index: int) -> np.ndarray:
@@ -257,7 +297,10 @@ def run_nlmodes(setup: NLModesSetup) -> NLModesResult:
     s = setup
     try:
         with threadpool_limits(1, user_api="blas"):
-            if s.method == "epmc":
+            if s.adaptive:
+                b = adaptive_epmc(s.fe.system, mode=s.mode, amplitudes=s.amplitudes,
+                                  h_start=s.harmonics)
+            elif s.method == "epmc":
                 b = epmc(s.fe.system, mode=s.mode, amplitudes=s.amplitudes,
                          harmonics=s.harmonics)
             else:
@@ -270,11 +313,22 @@ def run_nlmodes(setup: NLModesSetup) -> NLModesResult:
 def format_backbone(result: NLModesResult) -> str:
     """The backbone as a table, for the command line."""
     d = result.to_dict()
-    head = f"{'a [kg^0.5 m]':>13} {'tip [mm]':>10} {'f [Hz]':>10} {'zeta':>10} {'conv':>5}"
+    head = (f"{'a [kg^0.5 m]':>13} {'tip [mm]':>10} {'f [Hz]':>10} {'zeta':>10} {'conv':>5}"
+            f" {'H':>3}")
     lines = [head, "-" * len(head)]
-    for a, tip, f, z, ok in zip(d["amplitude"], d["tip_amplitude_mm"], d["frequency_hz"],
-                                d["damping_ratio"], d["converged"], strict=True):
-        lines.append(f"{a:>13.4g} {tip:>10.4g} {f:>10.4f} {z:>10.3e} {'yes' if ok else 'NO':>5}")
+    sets = d["harmonic_sets"] or [None] * len(d["amplitude"])
+    for a, tip, f, z, ok, hs in zip(d["amplitude"], d["tip_amplitude_mm"], d["frequency_hz"],
+                                    d["damping_ratio"], d["converged"], sets, strict=True):
+        lines.append(f"{a:>13.4g} {tip:>10.4g} {f:>10.4f} {z:>10.3e} {'yes' if ok else 'NO':>5}"
+                     f" {hs[-1] if hs else '-':>3}")
+    pk = d["peak"]
+    if pk is not None and pk["harmonics"] is not None:
+        e = pk["truncation_error"]
+        odd = "" if pk["harmonics"] == list(range(pk["harmonics"][-1] + 1)) else " (odd above 3)"
+        lines.append(f"peak zeta {pk['damping_ratio']:.4e} at harmonics up to "
+                     f"{pk['harmonics'][-1]}{odd}"
+                     + (f", estimated truncation error {100 * e:.2g} %" if e is not None
+                        and np.isfinite(e) else ""))
     n_bad = int(np.sum(~np.asarray(d["converged"])))
     lines.append(f"{result.setup.method}: {result.wall_time_s:.1f} s"
                  + (f", {n_bad} levels not converged" if n_bad else ""))

@@ -27,6 +27,7 @@ a level that still fails is reported (``converged``) and not used as a start.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -51,6 +52,11 @@ class Backbone:
     shapes: np.ndarray  #: (n_a, n) first-harmonic (EPMC: cos+sin magnitude) or static shape
     harmonics: Harmonics | None = None
     X: np.ndarray | None = None  #: (n_a, n_coeff, n) EPMC harmonics
+    #: (n_a,) the harmonic set each level was solved at (EPMC; ``harmonics`` holds them all)
+    level_harmonics: tuple[tuple[int, ...], ...] | None = None
+    #: (n_a,) estimated relative truncation error of zeta per level, nan where not
+    #: estimated (truncation.py)
+    zeta_error: np.ndarray | None = None
 
     def harmonic_content(self, h: int) -> np.ndarray:
         """||X_h||_M / ||X_1||_M per amplitude (EPMC only)."""
@@ -69,12 +75,56 @@ def _check_amplitudes(amplitudes) -> np.ndarray:
     return a
 
 
+def map_harmonics(X: np.ndarray, H_from: Harmonics, H_to: Harmonics) -> np.ndarray:
+    """Coefficients (n_coeff, n) of ``H_from`` laid onto ``H_to``: the harmonics both
+    sets hold are copied, those only ``H_to`` holds are zero (the start of a solve
+    at a richer set from a solution at a poorer one)."""
+    out = np.zeros((H_to.n_coeff, X.shape[1]))
+    if H_from.has_zero and H_to.has_zero:
+        out[0] = X[0]
+    for h in H_from.positive:
+        if h in H_to.positive:
+            ct, st = H_to.index(h)
+            cf, sf = H_from.index(h)
+            out[ct], out[st] = X[cf], X[sf]
+    return out
+
+
+class Start(NamedTuple):
+    """A converged EPMC level to start another solve from (:func:`epmc` ``start``)."""
+
+    harmonics: Harmonics
+    X: np.ndarray  #: (n_coeff, n) harmonics (m)
+    omega: float  #: rad/s
+    xi: float  #: the negative mass damping (1/s)
+
+
 def epmc(system: System, mode: int = 0, amplitudes=(1e-6,), harmonics=3,
-         n_time: int | None = None, tol: float | None = None) -> Backbone:
+         n_time: int | None = None, tol: float | None = None,
+         start: Start | None = None) -> Backbone:
     """The EPMC backbone of stuck mode ``mode`` at ``amplitudes`` (see module doc).
 
-    ``harmonics``: the harmonic set (an int H for 0..H, or a list; harmonic 1
-    must be in it).
+    Parameters
+    ----------
+    system : System
+    mode : int
+        Index among the stuck linear modes, ascending.
+    amplitudes : array
+        Modal amplitudes a (kg^0.5 m), positive and ascending.
+    harmonics : int, list or Harmonics
+        The harmonic set (an int H for 0..H, or a list; harmonic 1 must be in it).
+    n_time : int, optional
+        AFT samples per period (default harmonics.py).
+    tol : float, optional
+        Newton's relative residual (default newton.TOLERANCE).
+    start : Start, optional
+        The first level's initial guess (a converged solution, possibly at
+        another harmonic set: :func:`map_harmonics`), scaled to the first
+        amplitude; default the linear mode.
+
+    Returns
+    -------
+    Backbone
     """
     a_all = _check_amplitudes(amplitudes)
     H = harmonics if isinstance(harmonics, Harmonics) else Harmonics.of(harmonics, n_time)
@@ -115,8 +165,11 @@ def epmc(system: System, mode: int = 0, amplitudes=(1e-6,), harmonics=3,
         if not jacobian:
             return r, None
         dS = H.dynamic_stiffness_domega(M, C - xi * M, K, w)
-        J = np.zeros((nc * n + 2, nc * n + 2))
-        J[: nc * n, : nc * n] = (S + r_nl.J) * a
+        J = np.empty((nc * n + 2, nc * n + 2))
+        Jxx = J[: nc * n, : nc * n]
+        np.add(S, r_nl.J, out=Jxx)
+        Jxx *= a
+        J[-2:] = 0.0
         J[: nc * n, -2] = (dS @ x) * w_l
         J[: nc * n, -1] = (Sxi_unit @ x) * w * w_l
         J[-2, c1 * n:(c1 + 1) * n] = 2.0 * (M @ X1c) / a
@@ -135,6 +188,11 @@ def epmc(system: System, mode: int = 0, amplitudes=(1e-6,), harmonics=3,
             guesses = [z2 + t * (z2 - z1), z2]
         elif z_hist:
             guesses = [z_hist[-1][1].copy()]
+        elif start is not None:
+            Xs0 = map_harmonics(start.X, start.harmonics, H)
+            ratio = a / np.sqrt(Xs0[c1] @ M @ Xs0[c1] + Xs0[s1] @ M @ Xs0[s1])
+            Xs0[1 if H.has_zero else 0:] *= ratio  # the static part stays
+            guesses = [np.concatenate([Xs0.ravel() / a, [start.omega / w_l, start.xi / w_l]])]
         else:
             X0 = np.zeros((nc, n))
             if H.has_zero:
@@ -169,4 +227,5 @@ def epmc(system: System, mode: int = 0, amplitudes=(1e-6,), harmonics=3,
         zeta=np.array(out["zeta"]), dissipation=np.array(out["D"]),
         converged=np.array(out["ok"]), stuck_omega=w_l,
         shapes=np.hypot(Xs[:, c1], Xs[:, s1]), harmonics=H, X=Xs,
+        level_harmonics=(H.orders,) * a_all.size,
     )

@@ -1,0 +1,252 @@
+"""The number of harmonics chosen by the convergence of the figure a user reads.
+
+A harmonic-balance result is a function of its harmonic set.  The hysteretic
+forces of friction have kinks, so their harmonics decay slowly, and one
+harmonic of the force near another mode's frequency can move a damping ratio
+by several per cent at any H (docs/nonlinear.md, "Convergence in
+harmonics").  Instead of a fixed H, the set is raised until the quantity of
+interest v (a nonlinear mode's peak damping ratio, a forced response's peak
+amplitude) settles:
+
+    sets    H_0 = 0..h_start,  H_k = H_(k-1) + the next H_STEP harmonics,
+    stop    |v(H_k) - v(H_(k-1))| <= tol |v(H_k)|   or   h_max reached,
+
+each solve starting from the previous one (:func:`choose_harmonics`).  The
+chosen set is the last one, and the estimated truncation error is the last
+relative change e = |v(H_k) - v(H_(k-1))| / |v(H_k)|.
+
+The even harmonics (2, 4, ...) vanish when the interface stays shut and the
+loop is symmetric (the micro-slip of a clamped debond: a Masing loop about
+its static offset), and then only cost.  A set is raised by odd harmonics only
+(0, 1, 3, 5, ...) when the even harmonics of the solution at the first set
+carry less than :data:`EVEN_NEGLIGIBLE` of the mass-norm content of the odd
+harmonics above 1 (:func:`even_ratio`); a richer odd set then costs about
+(n_coeff ratio)^3 less to factorise: 0, 1, 3, .., 11 has 13 coefficients
+against 23 for 0..11.
+
+For a backbone (:func:`adaptive_epmc`): the whole backbone is traced at
+0..h_start, and the level of largest damping ratio is raised by the ladder
+above; if another level, still at 0..h_start, then shows a larger damping
+ratio than the refined one, it is refined too (at most ``max_refined``
+levels).  Every other level keeps 0..h_start; the backbone records each
+level's set and, for the refined levels, the error estimate.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import NamedTuple
+
+import numpy as np
+
+from .epmc import Backbone, Start, epmc, map_harmonics
+from .harmonics import Harmonics
+from .system import System
+
+#: the first set 0..H_START
+H_START = 3
+#: harmonics added per rung of the ladder
+H_STEP = 2
+#: the highest harmonic tried
+H_MAX = 15
+#: relative change of the quantity between two rungs at which it is converged; the
+#: measured peak damping ratios then lie within 0.3 % of harmonics 0..11
+#: (docs/nonlinear.md)
+TOLERANCE = 0.005
+#: even harmonics below this fraction of the odd ones' content are left out of the
+#: richer sets (module docstring; measured 0.013 at transverse-20's B1 peak, where
+#: leaving them out changes zeta by 0.08 %)
+EVEN_NEGLIGIBLE = 0.05
+#: levels of one backbone refined at most
+MAX_REFINED = 4
+
+
+class Rung(NamedTuple):
+    """One solve of the ladder."""
+
+    harmonics: Harmonics
+    value: float  #: the controlled quantity v
+    state: object  #: what the next solve starts from (the solver's own type)
+    even: float  #: even_ratio of the solution (nan: unknown, keep the even harmonics)
+
+
+class HarmonicChoice(NamedTuple):
+    """The outcome of :func:`choose_harmonics`."""
+
+    harmonics: Harmonics  #: the chosen (last) set
+    value: float  #: v there
+    error: float  #: the last relative change |v_k - v_(k-1)| / |v_k| (nan: one rung only)
+    converged: bool  #: error <= tol
+    rungs: tuple[Rung, ...]  #: every solve, the first set first
+
+
+def next_set(H: Harmonics, odd: bool, step: int = H_STEP, n_time: int | None = None) -> Harmonics:
+    """The set after ``H``: its harmonics and the next ``step`` ones (odd ones only
+    when ``odd``; harmonic 0 kept if ``H`` has it).
+
+    Parameters
+    ----------
+    H : Harmonics
+        The current set.
+    odd : bool
+        Add odd harmonics only.
+    step : int
+        Harmonics added: h_max grows by ``step``.
+    n_time : int, optional
+        AFT samples of the new set (default harmonics.py).
+
+    Returns
+    -------
+    Harmonics
+    """
+    top = H.orders[-1] + step
+    new = range(H.orders[-1] + 1, top + 1)
+    orders = set(H.orders) | {h for h in new if h % 2 or not odd}
+    return Harmonics.of(sorted(orders), n_time)
+
+
+def even_ratio(H: Harmonics, X: np.ndarray, M: np.ndarray) -> float:
+    """max_(even h >= 2) ||X_h||_M / max_(odd h >= 3) ||X_h||_M of the coefficients X.
+
+    0 when the set has no even harmonic above 0; inf when it has no odd one above 1.
+    ||X_h||_M^2 = X_h^c . M X_h^c + X_h^s . M X_h^s.
+    """
+
+    def norm(h):
+        c, s = H.index(h)
+        return float(np.sqrt(X[c] @ M @ X[c] + X[s] @ M @ X[s]))
+
+    even = [norm(h) for h in H.positive if h % 2 == 0]
+    odd = [norm(h) for h in H.positive if h % 2 and h > 1]
+    if not even:
+        return 0.0
+    top = max(odd) if odd else 0.0
+    return max(even) / top if top > 0 else (0.0 if max(even) == 0 else np.inf)
+
+
+def _change(v: float, v0: float) -> float:
+    if v == v0:
+        return 0.0
+    return abs(v - v0) / max(abs(v), abs(v0))
+
+
+def choose_harmonics(solve: Callable[[Harmonics, Rung], Rung | None], first: Rung,
+                     tol: float = TOLERANCE, h_max: int = H_MAX,
+                     n_time: int | None = None) -> HarmonicChoice:
+    """Raise the harmonic set from ``first`` until the quantity settles (module docstring).
+
+    Parameters
+    ----------
+    solve : callable
+        ``solve(H, previous)`` solves at the set ``H`` starting from the rung
+        ``previous`` and returns its :class:`Rung`, or None when the solve fails
+        (the ladder stops at the last rung solved).
+    first : Rung
+        The solution at the first set.
+    tol : float
+        Relative change at which v is converged.
+    h_max : int
+        The highest harmonic tried.
+    n_time : int, optional
+        AFT samples of every new set (default harmonics.py).
+
+    Returns
+    -------
+    HarmonicChoice
+    """
+    if not tol > 0:
+        raise ValueError(f"tol must be positive, got {tol}")
+    rungs = [first]
+    while rungs[-1].harmonics.orders[-1] + H_STEP <= h_max:
+        last = rungs[-1]
+        odd = bool(np.isfinite(last.even)) and last.even < EVEN_NEGLIGIBLE
+        H = next_set(last.harmonics, odd, n_time=n_time)
+        r = solve(H, last)
+        if r is None:
+            break
+        rungs.append(r)
+        if _change(r.value, last.value) <= tol:
+            break
+    error = _change(rungs[-1].value, rungs[-2].value) if len(rungs) > 1 else float("nan")
+    return HarmonicChoice(rungs[-1].harmonics, rungs[-1].value, error,
+                          bool(error <= tol), tuple(rungs))
+
+
+def adaptive_epmc(system: System, mode: int = 0, amplitudes=(1e-6,), h_start: int = H_START,
+                  tol: float = TOLERANCE, h_max: int = H_MAX, n_time: int | None = None,
+                  max_refined: int = MAX_REFINED) -> Backbone:
+    """The EPMC backbone with the harmonics chosen where the damping peaks (module docstring).
+
+    Parameters
+    ----------
+    system : System
+    mode : int
+        Index among the stuck linear modes.
+    amplitudes : array
+        Modal amplitudes (kg^0.5 m), positive and ascending.
+    h_start : int
+        The scanning set 0..h_start.
+    tol : float
+        Relative change of the damping ratio at which a level is converged.
+    h_max : int
+        The highest harmonic tried.
+    n_time : int, optional
+        AFT samples of every set (default harmonics.py per set).
+    max_refined : int
+        Levels refined at most.
+
+    Returns
+    -------
+    Backbone
+        ``harmonics`` the union of the sets used (X laid onto it, absent
+        harmonics zero), ``level_harmonics`` each level's set, ``zeta_error``
+        the estimate of each refined level (nan elsewhere).
+    """
+    if h_max < h_start:
+        raise ValueError(f"h_max {h_max} is below h_start {h_start}")
+    scan = epmc(system, mode=mode, amplitudes=amplitudes, harmonics=h_start, n_time=n_time)
+    n_a = scan.amplitude.size
+    M = system.M
+    H0 = scan.harmonics
+    omega, zeta, D = scan.omega.copy(), scan.zeta.copy(), scan.dissipation.copy()
+    ok = scan.converged.copy()
+    sets: list[Harmonics] = [H0] * n_a
+    Xs: list[np.ndarray] = list(scan.X)
+    err = np.full(n_a, np.nan)
+    refined: set[int] = set()
+
+    def rung(b: Backbone) -> Rung:
+        H, X, w = b.harmonics, b.X[0], float(b.omega[0])
+        return Rung(H, float(b.zeta[0]), (Start(H, X, w, 2.0 * w * float(b.zeta[0])), b),
+                    even_ratio(H, X, M))
+
+    while len(refined) < max_refined:
+        cand = np.where(ok, zeta, -np.inf)
+        k = int(np.argmax(cand))
+        if k in refined or not np.isfinite(cand[k]):
+            break
+        a_k = scan.amplitude[k : k + 1]
+
+        def solve(H, prev, a_k=a_k):
+            b = epmc(system, mode=mode, amplitudes=a_k, harmonics=H, start=prev.state[0])
+            return rung(b) if b.converged[0] else None
+
+        first = Rung(H0, float(zeta[k]),
+                     (Start(H0, Xs[k], float(omega[k]), 2.0 * omega[k] * zeta[k]), None),
+                     even_ratio(H0, Xs[k], M))
+        choice = choose_harmonics(solve, first, tol, h_max, n_time)
+        refined.add(k)
+        err[k] = choice.error
+        b = choice.rungs[-1].state[1]
+        if b is not None:
+            sets[k], Xs[k] = b.harmonics, b.X[0]
+            omega[k], zeta[k], D[k] = b.omega[0], b.zeta[0], b.dissipation[0]
+    union = Harmonics.of(sorted(set().union(*(H.orders for H in sets))), n_time)
+    X_all = np.array([map_harmonics(X, H, union) for X, H in zip(Xs, sets, strict=True)])
+    c1, s1 = union.index(1)
+    return Backbone(
+        method="epmc", mode=mode, amplitude=scan.amplitude, omega=omega, zeta=zeta,
+        dissipation=D, converged=ok, stuck_omega=scan.stuck_omega,
+        shapes=np.hypot(X_all[:, c1], X_all[:, s1]), harmonics=union, X=X_all,
+        level_harmonics=tuple(H.orders for H in sets), zeta_error=err,
+    )
