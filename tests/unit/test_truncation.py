@@ -109,3 +109,28 @@ def test_next_set_and_even_ratio():
     X[c3] = [4.0, 0.0]  # ||X_3||_M = 4
     assert even_ratio(H, X, M) == pytest.approx(0.25, rel=1e-15)
     assert even_ratio(Harmonics.of([1, 3]), np.ones((4, 2)), M) == 0.0
+
+
+@pytest.mark.slow
+def test_frf_choice_converges_the_peak_amplitude():
+    """The 2-DOF system forced at mass 1 over its first resonance, viscously damped: the
+    chosen branch's peak amplitude within the tolerance of harmonics 0..15 (N = 512).
+    Measured: 0..3 is 3.0 % high; the choice (up to 7) 0.03 %, estimate 0.12 %."""
+    from slipdamp.nonlinear import hbm_frf
+    from slipdamp.nonlinear.truncation import choose_frf_harmonics
+
+    s = two_dof()
+    s.C = 0.01 * np.eye(2)
+    force = np.array([0.02, 0.0])
+    band = (0.9, 1.3)
+
+    def frf(H):
+        return hbm_frf(s, force, band, harmonics=H, stability=False)
+
+    choice, br = choose_frf_harmonics(frf, 0, s.M, h_max=11)
+    ref = hbm_frf(s, force, band, harmonics=Harmonics.of(15, 512), stability=False)
+    peak_ref = ref.amplitude(0).max()
+    assert abs(choice.rungs[0].value / peak_ref - 1) > 3 * TOLERANCE  # 0..3
+    assert choice.converged and choice.error <= TOLERANCE
+    assert br.harmonics == choice.harmonics and choice.value == br.amplitude(0).max()
+    assert abs(choice.value / peak_ref - 1) <= TOLERANCE

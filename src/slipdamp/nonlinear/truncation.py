@@ -250,3 +250,51 @@ def adaptive_epmc(system: System, mode: int = 0, amplitudes=(1e-6,), h_start: in
         shapes=np.hypot(X_all[:, c1], X_all[:, s1]), harmonics=union, X=X_all,
         level_harmonics=tuple(H.orders for H in sets), zeta_error=err,
     )
+
+
+def choose_frf_harmonics(frf: Callable[[Harmonics], object], dof: int, M: np.ndarray,
+                         h_start: int = H_START, tol: float = TOLERANCE, h_max: int = H_MAX,
+                         n_time: int | None = None) -> tuple[HarmonicChoice, object]:
+    """Raise a forced response's harmonics until its peak amplitude at ``dof`` settles.
+
+    v = max over the branch of the first-harmonic amplitude |X_1| of coordinate
+    ``dof``; the ladder is that of :func:`choose_harmonics`, each rung a whole
+    branch traced by ``frf`` (odd harmonics only above ``h_start`` when the even
+    ones of the peak point are negligible, :func:`even_ratio`).
+
+    Parameters
+    ----------
+    frf : callable
+        ``frf(H)`` traces the branch at the harmonic set ``H`` and returns it
+        (a :class:`~slipdamp.nonlinear.hbm.Branch`: ``omega``, ``X``,
+        ``harmonics``, ``amplitude(dof)``), e.g.
+        ``lambda H: hbm_frf(system, force, band, harmonics=H)``; it may raise
+        RuntimeError, which stops the ladder at the last branch traced.
+    dof : int
+        The coordinate whose peak amplitude is converged (the load point).
+    M : ndarray (n, n)
+        Mass matrix (the norm of :func:`even_ratio`).
+    h_start, tol, h_max, n_time
+        As :func:`choose_harmonics`; the first set is 0..h_start.
+
+    Returns
+    -------
+    (HarmonicChoice, Branch)
+        The choice (value: the peak amplitude (m); error: its last relative
+        change) and the branch at the chosen set.
+    """
+
+    def rung(br) -> Rung:
+        amp = br.amplitude(dof)
+        k = int(np.argmax(amp))
+        return Rung(br.harmonics, float(amp[k]), br, even_ratio(br.harmonics, br.X[k], M))
+
+    def solve(H, prev):
+        try:
+            return rung(frf(H))
+        except RuntimeError:
+            return None
+
+    first = rung(frf(Harmonics.of(h_start, n_time)))
+    choice = choose_harmonics(solve, first, tol, h_max, n_time)
+    return choice, choice.rungs[-1].state
