@@ -9,8 +9,9 @@ the default's damping peak and at its neighbour of larger damping, each solved
 from the default's solution there; its peak is the larger of the two.  Printed
 as a markdown table: the default's peak damping ratio, the harmonic set it
 chose there, its estimated truncation error, the reference's peak and the
-relative difference, the scan's own (0..3) peak against the reference, and
-the wall times.
+relative difference, the scan's own (0..3) value there against the
+reference, and the wall and CPU times (the CPU time of the job, one thread:
+its wall time on an idle machine; the wall time depends on the load).
 
 Usage::
 
@@ -59,7 +60,9 @@ def main() -> None:
         print(f"{case}: {fe.n} coordinates, {fe.n_pairs} pairs", flush=True)
         for label in args.modes:
             setup = prepare_nlmodes(cfg, label, model=model, fe=fe)
+            c0 = time.process_time()
             res = run_nlmodes(setup)
+            cpu = time.process_time() - c0
             b = res.backbone
             z_ok = np.where(b.converged, b.zeta, -np.inf)
             k = int(np.argmax(z_ok))
@@ -93,13 +96,14 @@ def main() -> None:
                 f"{z_r:.5e} (level {i_r})", f"{100 * (b.zeta[k] / z_r - 1):+.2f} %",
                 "-" if scan_peak is None else f"{100 * (scan_peak / z_r - 1):+.1f} %",
                 f"{(b.omega[k] / w_r - 1):+.1e}" if i_r == k else "-",
-                f"{res.wall_time_s:.1f}", f"{t_ref:.0f}",
+                f"{res.wall_time_s:.1f}", f"{cpu:.1f}", f"{t_ref:.0f}",
             ])
             print("| " + " | ".join(rows[-1]) + " |", flush=True)
     print()
     head = ["case", "mode", "levels", "converged", "peak level", "zeta (default)",
             "harmonics there", "estimated error", f"zeta (0..{args.reference})",
-            "default vs ref", "0..3 there vs ref", "f vs ref", "nlmodes wall [s]", "reference [s]"]
+            "default vs ref", "0..3 there vs ref", "f vs ref", "nlmodes wall [s]",
+            "nlmodes CPU [s]", "reference wall [s]"]
     print("| " + " | ".join(head) + " |")
     print("|" + "|".join("---" for _ in head) + "|")
     for r in rows:

@@ -49,7 +49,7 @@ def test_adaptive_backbone_within_its_tolerance_of_a_high_h_reference():
     assert 0 <= b.zeta_error[k] <= TOLERANCE
     # a Jenkins loop is symmetric: the levels raised by odd harmonics only, the rest at 0..3
     hs = b.level_harmonics[k]
-    assert hs[:4] == (0, 1, 2, 3) and hs[-1] > 3 and all(h % 2 for h in hs[4:])
+    assert hs[0] == 0 and hs[-1] > 3 and all(h % 2 for h in hs[1:])
     others = [i for i in range(AMPLITUDES.size) if np.isnan(b.zeta_error[i])]
     assert len(others) >= AMPLITUDES.size - 4
     for i in others:
@@ -97,7 +97,7 @@ def test_ladder_stops_at_h_max_or_a_failed_solve():
 
 def test_next_set_and_even_ratio():
     H = Harmonics.of(3)
-    assert next_set(H, odd=True).orders == (0, 1, 2, 3, 5)
+    assert next_set(H, odd=True).orders == (0, 1, 3, 5)
     assert next_set(H, odd=False).orders == (0, 1, 2, 3, 4, 5)
     assert next_set(Harmonics.of([1, 3]), odd=True).orders == (1, 3, 5)
     M = np.diag([1.0, 4.0])
@@ -111,7 +111,6 @@ def test_next_set_and_even_ratio():
     assert even_ratio(Harmonics.of([1, 3]), np.ones((4, 2)), M) == 0.0
 
 
-@pytest.mark.slow
 def test_frf_choice_converges_the_peak_amplitude():
     """The 2-DOF system forced at mass 1 over its first resonance, viscously damped: the
     chosen branch's peak amplitude within the tolerance of harmonics 0..15 (N = 512).

@@ -20,9 +20,10 @@ loop is symmetric (the micro-slip of a clamped debond: a Masing loop about
 its static offset), and then only cost.  A set is raised by odd harmonics only
 (0, 1, 3, 5, ...) when the even harmonics of the solution at the first set
 carry less than :data:`EVEN_NEGLIGIBLE` of the mass-norm content of the odd
-harmonics above 1 (:func:`even_ratio`); a richer odd set then costs about
+harmonics above 1 (:func:`even_ratio`): the next sets are then 0, 1, 3, 5,
+.. (harmonic 2 of the first set dropped as well), which cost about
 (n_coeff ratio)^3 less to factorise: 0, 1, 3, .., 11 has 13 coefficients
-against 23 for 0..11.
+against 23 for 0..11, and 0, 1, 3, 5 as many as 0..3.
 
 For a backbone (:func:`adaptive_epmc`): the whole backbone is traced at
 0..h_start, and the level of largest damping ratio is raised by the ladder
@@ -81,8 +82,9 @@ class HarmonicChoice(NamedTuple):
 
 
 def next_set(H: Harmonics, odd: bool, step: int = H_STEP, n_time: int | None = None) -> Harmonics:
-    """The set after ``H``: its harmonics and the next ``step`` ones (odd ones only
-    when ``odd``; harmonic 0 kept if ``H`` has it).
+    """The set after ``H``: its harmonics and the next ``step`` ones, or when ``odd``
+    the odd harmonics up to the new top (the even ones above 0 left out); harmonic
+    0 kept if ``H`` has it.
 
     Parameters
     ----------
@@ -100,9 +102,11 @@ def next_set(H: Harmonics, odd: bool, step: int = H_STEP, n_time: int | None = N
     Harmonics
     """
     top = H.orders[-1] + step
-    new = range(H.orders[-1] + 1, top + 1)
-    orders = set(H.orders) | {h for h in new if h % 2 or not odd}
-    return Harmonics.of(sorted(orders), n_time)
+    if odd:
+        orders = [0] * H.has_zero + list(range(1, top + 1, 2))
+    else:
+        orders = sorted(set(H.orders) | set(range(H.orders[-1] + 1, top + 1)))
+    return Harmonics.of(orders, n_time)
 
 
 def even_ratio(H: Harmonics, X: np.ndarray, M: np.ndarray) -> float:
