@@ -8,9 +8,11 @@ slip 2 gamma_crit (partly slipping pairs): the wall time of one
 and without (a chord step), by the Python march (``compiled=False``: sample
 Jacobian, then E+ . E and the sparse map through Q) and by the compiled one,
 for harmonics 0..H at the default N = max(64, 16 H).  Each figure is the
-best of ``--repeat`` calls after one warm-up call (which compiles, or loads
-the compiled code from the cache); the largest difference between the two
-(forces relative to max |F|, Jacobian relative to max |J|) is printed too.
+CPU time of this process (one thread: its wall time on an idle machine, and
+much less sensitive to the load of a shared one), the best of ``--repeat``
+calls after one warm-up call (which compiles, or loads the compiled code
+from the cache); the largest difference between the two (forces relative to
+max |F|, Jacobian relative to max |J|) is printed too.
 
 With ``--backbone`` the B1 EPMC backbone at harmonics 0..3 over the
 automatic levels is timed with each march as well (minutes with the Python
@@ -41,9 +43,9 @@ def best(fun, repeat: int) -> float:
     fun()
     times = []
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         fun()
-        times.append(time.perf_counter() - t0)
+        times.append(time.process_time() - t0)
     return min(times)
 
 
@@ -92,8 +94,9 @@ def main() -> None:
                          f"{t[True, False]:.4f}", f"{t[False, False] / t[True, False]:.0f}x",
                          f"{dF:.1e}", f"{dJ:.1e}"])
             print("| " + " | ".join(rows[-1]) + " |", flush=True)
-    head = ["harmonics", "N", "with J, Python [s]", "with J, compiled [s]", "speed-up",
-            "forces only, Python [s]", "compiled [s]", "speed-up", "dF / max|F|", "dJ / max|J|"]
+    head = ["harmonics", "N", "with J, Python [s CPU]", "with J, compiled [s CPU]", "speed-up",
+            "forces only, Python [s CPU]", "compiled [s CPU]", "speed-up", "dF / max|F|",
+            "dJ / max|J|"]
     print()
     print("| " + " | ".join(head) + " |")
     print("|" + "|".join("---" for _ in head) + "|")
@@ -104,14 +107,14 @@ def main() -> None:
         evaluate = aft.evaluate
         for comp in (False, True):
             aft.evaluate = lambda *p, comp=comp, **k: evaluate(*p, compiled=comp, **k)
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             with threadpool_limits(1, user_api="blas"):
                 b = epmc(s, mode=i, amplitudes=a_levels, harmonics=3)
             aft.evaluate = evaluate
             print(f"B1 backbone, harmonics 0..3, {a_levels.size} levels "
                   f"({int(b.converged.sum())} converged), {'compiled' if comp else 'Python'} "
-                  f"march: {time.perf_counter() - t0:.1f} s, peak zeta {b.zeta.max():.5e}",
-                  flush=True)
+                  f"march: CPU {time.process_time() - c0:.1f} s, wall "
+                  f"{time.perf_counter() - t0:.1f} s, peak zeta {b.zeta.max():.5e}", flush=True)
     print(f"\nload average at the end {os.getloadavg()[0]:.1f}")
 
 

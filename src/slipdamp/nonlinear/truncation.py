@@ -9,11 +9,12 @@ interest v (a nonlinear mode's peak damping ratio, a forced response's peak
 amplitude) settles:
 
     sets    H_0 = 0..h_start,  H_k = H_(k-1) + the next H_STEP harmonics,
-    stop    |v(H_k) - v(H_(k-1))| <= tol |v(H_k)|   or   h_max reached,
+    e_k     |v(H_k) - v(H_(k-1))| / max(|v(H_k)|, |v(H_(k-1))|),
+    stop    e_k <= tol   or   h_max reached,
 
 each solve starting from the previous one (:func:`choose_harmonics`).  The
 chosen set is the last one, and the estimated truncation error is the last
-relative change e = |v(H_k) - v(H_(k-1))| / |v(H_k)|.
+relative change e_k.
 
 The even harmonics (2, 4, ...) vanish when the interface stays shut and the
 loop is symmetric (the micro-slip of a clamped debond: a Masing loop about
@@ -76,7 +77,7 @@ class HarmonicChoice(NamedTuple):
 
     harmonics: Harmonics  #: the chosen (last) set
     value: float  #: v there
-    error: float  #: the last relative change |v_k - v_(k-1)| / |v_k| (nan: one rung only)
+    error: float  #: the last relative change e_k (module docstring; nan: one rung only)
     converged: bool  #: error <= tol
     rungs: tuple[Rung, ...]  #: every solve, the first set first
 
