@@ -26,12 +26,17 @@ harmonics above 1 (:func:`even_ratio`): the next sets are then 0, 1, 3, 5,
 (n_coeff ratio)^3 less to factorise: 0, 1, 3, .., 11 has 13 coefficients
 against 23 for 0..11, and 0, 1, 3, 5 as many as 0..3.
 
+The ladder does not stop before harmonic :data:`H_MIN`: two sets can agree
+by chance when a harmonic neither holds matters.
+
 For a backbone (:func:`adaptive_epmc`): the whole backbone is traced at
-0..h_start, and the level of largest damping ratio is raised by the ladder
-above; if another level, still at 0..h_start, then shows a larger damping
-ratio than the refined one, it is refined too (at most ``max_refined``
-levels).  Every other level keeps 0..h_start; the backbone records each
-level's set and, for the refined levels, the error estimate.
+0..h_start; the level of largest damping ratio is raised by the ladder
+above, and its two neighbours are solved at the set it chose (the peak of a
+richer set can lie one level over).  If the largest damping ratio is then
+at a level the ladder has not raised, that level is raised too (at most
+``max_refined`` ladders).  Every other level keeps 0..h_start; the backbone
+records each level's set and the error estimate of the ladder that set it
+(nan for the levels left at 0..h_start).
 """
 
 from __future__ import annotations
@@ -51,6 +56,10 @@ H_START = 3
 H_STEP = 2
 #: the highest harmonic tried
 H_MAX = 15
+#: the ladder does not stop below this highest harmonic: two sets can agree by chance
+#: (transverse-20's B2 one level below its peak: 0..3 and 0, 1, 3, 5 within 0.16 %,
+#: harmonics 0..11 1.3 % lower)
+H_MIN = 7
 #: relative change of the quantity between two rungs at which it is converged; the
 #: measured peak damping ratios then lie within 0.3 % of harmonics 0..11
 #: (docs/nonlinear.md)
@@ -59,7 +68,7 @@ TOLERANCE = 0.005
 #: richer sets (module docstring; measured 0.013 at transverse-20's B1 peak, where
 #: leaving them out changes zeta by 0.08 %)
 EVEN_NEGLIGIBLE = 0.05
-#: levels of one backbone refined at most
+#: ladders per backbone at most
 MAX_REFINED = 4
 
 
@@ -137,7 +146,7 @@ def _change(v: float, v0: float) -> float:
 
 def choose_harmonics(solve: Callable[[Harmonics, Rung], Rung | None], first: Rung,
                      tol: float = TOLERANCE, h_max: int = H_MAX,
-                     n_time: int | None = None) -> HarmonicChoice:
+                     n_time: int | None = None, h_min: int | None = None) -> HarmonicChoice:
     """Raise the harmonic set from ``first`` until the quantity settles (module docstring).
 
     Parameters
@@ -154,11 +163,15 @@ def choose_harmonics(solve: Callable[[Harmonics, Rung], Rung | None], first: Run
         The highest harmonic tried.
     n_time : int, optional
         AFT samples of every new set (default harmonics.py).
+    h_min : int, optional
+        The ladder does not stop below this highest harmonic (default
+        :data:`H_MIN`).
 
     Returns
     -------
     HarmonicChoice
     """
+    h_min = H_MIN if h_min is None else h_min
     if not tol > 0:
         raise ValueError(f"tol must be positive, got {tol}")
     rungs = [first]
@@ -170,7 +183,7 @@ def choose_harmonics(solve: Callable[[Harmonics, Rung], Rung | None], first: Run
         if r is None:
             break
         rungs.append(r)
-        if _change(r.value, last.value) <= tol:
+        if _change(r.value, last.value) <= tol and H.orders[-1] >= min(h_min, h_max):
             break
     error = _change(rungs[-1].value, rungs[-2].value) if len(rungs) > 1 else float("nan")
     return HarmonicChoice(rungs[-1].harmonics, rungs[-1].value, error,
@@ -198,54 +211,64 @@ def adaptive_epmc(system: System, mode: int = 0, amplitudes=(1e-6,), h_start: in
     n_time : int, optional
         AFT samples of every set (default harmonics.py per set).
     max_refined : int
-        Levels refined at most.
+        Ladders at most.
 
     Returns
     -------
     Backbone
         ``harmonics`` the union of the sets used (X laid onto it, absent
         harmonics zero), ``level_harmonics`` each level's set, ``zeta_error``
-        the estimate of each refined level (nan elsewhere).
+        the estimate of the ladder that set each level (nan where 0..h_start).
     """
     if h_max < h_start:
         raise ValueError(f"h_max {h_max} is below h_start {h_start}")
     scan = epmc(system, mode=mode, amplitudes=amplitudes, harmonics=h_start, n_time=n_time)
     n_a = scan.amplitude.size
     M = system.M
-    H0 = scan.harmonics
     omega, zeta, D = scan.omega.copy(), scan.zeta.copy(), scan.dissipation.copy()
     ok = scan.converged.copy()
-    sets: list[Harmonics] = [H0] * n_a
+    sets: list[Harmonics] = [scan.harmonics] * n_a
     Xs: list[np.ndarray] = list(scan.X)
     err = np.full(n_a, np.nan)
-    refined: set[int] = set()
+    laddered: set[int] = set()
 
-    def rung(b: Backbone) -> Rung:
-        H, X, w = b.harmonics, b.X[0], float(b.omega[0])
-        return Rung(H, float(b.zeta[0]), (Start(H, X, w, 2.0 * w * float(b.zeta[0])), b),
-                    even_ratio(H, X, M))
+    def current(k: int) -> Rung:
+        """Level k as it stands, as a rung to start from."""
+        w = float(omega[k])
+        return Rung(sets[k], float(zeta[k]),
+                    (Start(sets[k], Xs[k], w, 2.0 * w * float(zeta[k])), None),
+                    even_ratio(sets[k], Xs[k], M))
 
-    while len(refined) < max_refined:
-        cand = np.where(ok, zeta, -np.inf)
-        k = int(np.argmax(cand))
-        if k in refined or not np.isfinite(cand[k]):
-            break
-        a_k = scan.amplitude[k : k + 1]
+    def solve_level(k: int, H: Harmonics, prev: Rung) -> Rung | None:
+        b = epmc(system, mode=mode, amplitudes=scan.amplitude[k : k + 1], harmonics=H,
+                 start=prev.state[0])
+        if not b.converged[0]:
+            return None
+        Hb, X, w = b.harmonics, b.X[0], float(b.omega[0])
+        return Rung(Hb, float(b.zeta[0]), (Start(Hb, X, w, 2.0 * w * float(b.zeta[0])), b),
+                    even_ratio(Hb, X, M))
 
-        def solve(H, prev, a_k=a_k):
-            b = epmc(system, mode=mode, amplitudes=a_k, harmonics=H, start=prev.state[0])
-            return rung(b) if b.converged[0] else None
-
-        first = Rung(H0, float(zeta[k]),
-                     (Start(H0, Xs[k], float(omega[k]), 2.0 * omega[k] * zeta[k]), None),
-                     even_ratio(H0, Xs[k], M))
-        choice = choose_harmonics(solve, first, tol, h_max, n_time)
-        refined.add(k)
-        err[k] = choice.error
-        b = choice.rungs[-1].state[1]
+    def keep(k: int, r: Rung, e: float) -> None:
+        b = r.state[1]
         if b is not None:
             sets[k], Xs[k] = b.harmonics, b.X[0]
             omega[k], zeta[k], D[k] = b.omega[0], b.zeta[0], b.dissipation[0]
+        err[k] = e
+
+    while len(laddered) < max_refined:
+        cand = np.where(ok, zeta, -np.inf)
+        k = int(np.argmax(cand))
+        if k in laddered or not np.isfinite(cand[k]):
+            break
+        choice = choose_harmonics(lambda H, prev, k=k: solve_level(k, H, prev), current(k),
+                                  tol, h_max, n_time)
+        laddered.add(k)
+        keep(k, choice.rungs[-1], choice.error)
+        for j in (k - 1, k + 1):  # the neighbours at the chosen set: has the peak moved?
+            if 0 <= j < n_a and ok[j] and j not in laddered and sets[j] != choice.harmonics:
+                r = solve_level(j, choice.harmonics, current(j))
+                if r is not None:
+                    keep(j, r, choice.error)
     union = Harmonics.of(sorted(set().union(*(H.orders for H in sets))), n_time)
     X_all = np.array([map_harmonics(X, H, union) for X, H in zip(Xs, sets, strict=True)])
     c1, s1 = union.index(1)
