@@ -47,11 +47,11 @@ def test_epmc_backbone_of_b1(tmp_path, capsys):
     assert KEYS <= set(d)
     assert d["mode"] == "B1" and d["method"] == "epmc"
     # the harmonics chosen: raised at the peak (the last level here) until zeta changes by
-    # less than the tolerance, its neighbour solved at the same set, the rest at 0..3
+    # less than the tolerance; its neighbour, far below it, left at 0..3
     assert d["harmonics_choice"] == "adaptive"
     sets, err = d["harmonic_sets"], d["damping_ratio_truncation_error"]
-    assert sets[0] == [0, 1, 2, 3] and err[0] is None
-    assert sets[2][-1] >= 7 and sets[1] == sets[2] and err[1] == err[2]
+    assert sets[:2] == [[0, 1, 2, 3]] * 2 and err[:2] == [None, None]
+    assert sets[2][-1] >= 7
     assert set(d["harmonics"]) == set(sets[0]) | set(sets[2])
     assert 0 <= err[2] <= d["harmonics_tolerance"]
     assert d["peak"]["index"] == 2 and d["peak"]["truncation_error"] == err[2]

@@ -31,8 +31,12 @@ by chance when a harmonic neither holds matters.
 
 For a backbone (:func:`adaptive_epmc`): the whole backbone is traced at
 0..h_start; the level of largest damping ratio is raised by the ladder
-above, and its two neighbours are solved at the set it chose (the peak of a
-richer set can lie one level over).  If the largest damping ratio is then
+above, which changes its damping ratio by the factor f, and each of its two
+neighbours whose damping ratio lies within max(|1 - f|, 2 tol) of the
+peak's before the ladder is solved at the set the ladder chose (the peak of
+a richer set can lie one level over: a neighbour whose own correction
+differs from the peak's by less than the peak's correction cannot overtake
+it otherwise).  If the largest damping ratio is then
 at a level the ladder has not raised, that level is raised too (at most
 ``max_refined`` ladders).  Every other level keeps 0..h_start; the backbone
 records each level's set and the error estimate of the ladder that set it
@@ -260,12 +264,18 @@ def adaptive_epmc(system: System, mode: int = 0, amplitudes=(1e-6,), h_start: in
         k = int(np.argmax(cand))
         if k in laddered or not np.isfinite(cand[k]):
             break
+        z_before = float(zeta[k])
         choice = choose_harmonics(lambda H, prev, k=k: solve_level(k, H, prev), current(k),
                                   tol, h_max, n_time)
         laddered.add(k)
         keep(k, choice.rungs[-1], choice.error)
-        for j in (k - 1, k + 1):  # the neighbours at the chosen set: has the peak moved?
-            if 0 <= j < n_a and ok[j] and j not in laddered and sets[j] != choice.harmonics:
+        # the neighbours at the chosen set, where they may overtake: within the peak's own
+        # correction |1 - f| (at least 2 tol) of its value before the ladder
+        f = float(zeta[k]) / z_before if z_before else 1.0
+        reach = z_before * (1.0 - max(abs(1.0 - f), 2.0 * tol))
+        for j in (k - 1, k + 1):
+            if (0 <= j < n_a and ok[j] and j not in laddered and sets[j] != choice.harmonics
+                    and zeta[j] >= reach):
                 r = solve_level(j, choice.harmonics, current(j))
                 if r is not None:
                     keep(j, r, choice.error)
