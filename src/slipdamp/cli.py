@@ -430,7 +430,9 @@ def _parse_nlmodes(sub) -> None:
     p.add_argument("--levels", type=int, default=None, metavar="N",
                    help=f"number of automatic amplitudes (default {NLMODES_LEVELS})")
     p.add_argument("--harmonics", type=int, default=None, metavar="H",
-                   help=f"epmc: harmonics 0..H (default {NLMODES_HARMONICS})")
+                   help="epmc: fix the harmonics at 0..H everywhere (default: chosen per "
+                   f"backbone, from 0..{NLMODES_HARMONICS} raised at the damping peak until "
+                   "it settles to 0.5 %%; docs/nonlinear.md)")
     p.add_argument("--cutoff-hz", type=float, default=NLMODES_CUTOFF_HZ, metavar="F",
                    help=f"open-interface modes kept up to F (default {NLMODES_CUTOFF_HZ:g} Hz)")
     p.add_argument("--out", required=True, metavar="DIR",
