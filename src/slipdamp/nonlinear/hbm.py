@@ -8,12 +8,22 @@ the harmonics X of the periodic response satisfy
 (S the dynamic stiffness, harmonics.py; F_nl by AFT, aft.py).  The branch is
 followed in z = (X / x_ref, omega / |omega_1 - omega_0|) by pseudo-arc-length
 continuation: tangent predictor, corrector on R = 0 and t . (z - z_pred) = 0,
-the step grown after easy corrections and halved after failed ones.  The
-tangent keeps the sign of det [dR; t^T] along the branch, and folds are
-where its frequency component changes sign; the branch ends past omega_1, or
-where it turns back past omega_0; each point's
+each step accepted, refused or resized by its predictor-corrector distance,
+the turning of the tangent and the chord error of the tracked amplitude
+(continuation.py).  The tangent keeps the sign of det [dR; t^T] along the
+branch, and folds are where its frequency component changes sign; the branch
+ends past omega_1, or where it turns back past omega_0; each point's
 stability is Hill's method (stability.py).  x_ref is the largest linear
 (stuck) response over the range, so that the scaled branch has unit size.
+
+After the continuation, each local maximum of the tracked amplitude
+A = |X_1| of one coordinate (dA/ds changes sign from + to - between two
+points) is located by Brent's method on dA/ds along the branch, each solve
+on the arc-length hyperplane of the point before it, to
+:data:`PEAK_TOLERANCE` in frequency, and inserted into the branch; so is
+each phase resonance (X_1^c = 0 with X_1^s > 0, the response lagging the
+force by 90 degrees, crossed with the phase lag growing with frequency),
+which is reported but not inserted.
 """
 
 from __future__ import annotations
@@ -25,28 +35,58 @@ import scipy.linalg as sla
 import scipy.sparse.linalg as spla
 
 from . import aft
+from .continuation import (
+    CUT,
+    DEFAULT_MAX_STEP,
+    DEFAULT_POINTS_PER_PEAK,
+    SAFETY,
+    StepControl,
+    accepted,
+    chord_error,
+    next_step,
+    root_on_interval,
+    sign_changes,
+    step_factor,
+    tangent_angle,
+)
 from .harmonics import Harmonics
 from .newton import solve
 from .stability import TOLERANCE, hill
 from .system import System
 
-#: first arc-length step, in units of the scaled branch (X / x_ref, omega / |omega_1 -
-#: omega_0|: the band and the largest linear response have unit length)
-STEP_INITIAL = 0.02
-#: the largest step
-STEP_MAX = 0.1
 #: the smallest step before the continuation gives up
 STEP_MIN = 1e-6
-#: correctors this quick grow the next step by STEP_GROWTH
+#: correctors slower than this do not let the next step grow
 EASY_ITERATIONS = 8
-STEP_GROWTH = 1.5
 #: frequencies at which the linear response sets the scale x_ref
 SCALE_SAMPLES = 400
+#: relative frequency tolerance of the located peaks and phase resonances
+PEAK_TOLERANCE = 1e-6
+#: amplitudes below this fraction of x_ref count as zero in ln A
+AMPLITUDE_FLOOR = 1e-12
 #: Hill problems above this many unknowns (2 n n_coeff) use the few exponents
 #: nearest 0 (shift-invert ARPACK, HILL_SPARSE_EXPONENTS of them): these
 #: reveal the fold (saddle-node) instabilities of forced responses
 HILL_DENSE_MAX = 2000
 HILL_SPARSE_EXPONENTS = 6
+
+
+@dataclass(frozen=True)
+class Peak:
+    """A local maximum of the tracked amplitude along the branch."""
+
+    omega: float  #: rad/s
+    amplitude: float  #: |X_1| of the tracked coordinate (its unit, m for the beam)
+    stable: bool  #: Hill stability there
+    index: int  #: its point in the branch
+
+
+@dataclass(frozen=True)
+class PhaseResonance:
+    """A point where the tracked coordinate lags the force by 90 degrees."""
+
+    omega: float  #: rad/s
+    amplitude: float  #: |X_1| of the tracked coordinate there
 
 
 @dataclass(frozen=True)
@@ -56,9 +96,12 @@ class Branch:
     omega: np.ndarray  #: (n_p,) rad/s
     X: np.ndarray  #: (n_p, n_coeff, n) harmonics
     stable: np.ndarray  #: (n_p,) bool
-    folds: np.ndarray  #: indices of the points next to a fold
+    folds: np.ndarray  #: indices of the points next to a fold (the point after it)
     harmonics: Harmonics
     force: np.ndarray  #: (n,) amplitude of the force f cos(omega t) (N)
+    track: int = 0  #: the coordinate whose amplitude steers the steps and gives the peaks
+    peaks: tuple[Peak, ...] = ()
+    phase_resonances: tuple[PhaseResonance, ...] = ()
 
     def amplitude(self, dof: int, harmonic: int = 1) -> np.ndarray:
         """|X_h| of coordinate ``dof`` along the branch."""
@@ -124,9 +167,72 @@ def _det_sign(lu) -> float:
     return float(np.prod(np.sign(np.diag(d))) * (-1.0) ** swaps)
 
 
+@dataclass
+class _Point:
+    """A converged point of the continuation."""
+
+    z: np.ndarray  #: scaled unknowns
+    J: np.ndarray  #: dR/dz there
+    t: np.ndarray  #: unit tangent, oriented along the branch
+    lu: tuple  #: LU of [J; t_prev] (the bordered matrix of the tangent)
+    stable: bool = True
+
+
 def hbm_frf(system: System, force, omega_range, harmonics=3, n_time: int | None = None,
-            max_points: int = 2000, stability: bool = True, progress=None) -> Branch:
-    """The forced response to ``force`` cos(omega t) over ``omega_range`` (rad/s)."""
+            max_points: int = 2000, stability: bool = True, progress=None, *,
+            max_step: float = DEFAULT_MAX_STEP,
+            points_per_peak: float = DEFAULT_POINTS_PER_PEAK,
+            track: int | None = None,
+            peak_tolerance: float = PEAK_TOLERANCE,
+            step_control: StepControl | None = None) -> Branch:
+    """The forced response to ``force`` cos(omega t) over ``omega_range`` (rad/s).
+
+    Solves R(X, omega) = S(omega) X + F_nl(X) - F_ext = 0 along the branch
+    (module docstring).
+
+    Parameters
+    ----------
+    system : System
+    force : (n,) array
+        Amplitudes f of the force f cos(omega t) (N).
+    omega_range : (float, float)
+        First and last frequency (rad/s), positive and different; the branch
+        runs downwards when the second is below the first.
+    harmonics : int or Harmonics
+        0..H, or a harmonic set holding 1 (and 0 when there is a static load).
+    n_time : int, optional
+        AFT samples per period (harmonics.py default).
+    max_points : int
+        Points before the continuation stops (the branch is then incomplete).
+    stability : bool
+        Hill stability of every point (else all are marked stable).
+    progress : callable, optional
+        ``progress(omega, n_points)`` after each point.
+    max_step : float
+        Largest arc-length step in the scaled unknowns (band and largest
+        linear response of unit length); default
+        :data:`~slipdamp.nonlinear.continuation.DEFAULT_MAX_STEP` = 0.1.
+    points_per_peak : float
+        Points across the half-power band of a resonance peak, >= 2: the chord
+        of two points stays within 1 / (2 N^2) of the curve in ln A; default
+        :data:`~slipdamp.nonlinear.continuation.DEFAULT_POINTS_PER_PEAK` = 12
+        (0.35 %).
+    track : int, optional
+        The coordinate whose first-harmonic amplitude is tracked (chord error,
+        peaks, phase resonance); default that of the largest |force|.
+    peak_tolerance : float
+        Relative frequency tolerance of the located peaks and phase
+        resonances (default :data:`PEAK_TOLERANCE`).
+    step_control : StepControl, optional
+        All the step control's settings (continuation.py), in place of
+        ``max_step`` and ``points_per_peak``.
+
+    Returns
+    -------
+    Branch
+        The points, their stability, the folds, the peaks (inserted into the
+        points) and the phase resonances.
+    """
     H = harmonics if isinstance(harmonics, Harmonics) else Harmonics.of(harmonics, n_time)
     if 1 not in H.orders:
         raise ValueError("hbm_frf: harmonic 1 must be in the harmonic set")
@@ -137,6 +243,19 @@ def hbm_frf(system: System, force, omega_range, harmonics=3, n_time: int | None 
     w0, w1 = (float(w) for w in omega_range)
     if not (w0 > 0 and w1 > 0 and w0 != w1):
         raise ValueError("hbm_frf: omega_range must be two different positive frequencies")
+    if step_control is not None:
+        control = step_control
+    else:
+        try:
+            control = StepControl(max_step=float(max_step),
+                                  points_per_peak=float(points_per_peak))
+        except ValueError as exc:
+            raise ValueError(f"hbm_frf: {exc}") from None
+    track = int(np.argmax(np.abs(fvec))) if track is None else int(track)
+    if not 0 <= track < n:
+        raise ValueError(f"hbm_frf: track must be a coordinate 0..{n - 1}, got {track}")
+    if not (np.isfinite(peak_tolerance) and peak_tolerance > 0):
+        raise ValueError(f"hbm_frf: peak_tolerance must be positive, got {peak_tolerance!r}")
     M, K, C = system.M, system.K, system.C
     x_st, _, KT = system.static_equilibrium()
     if not H.has_zero and np.any(x_st):
@@ -156,6 +275,8 @@ def hbm_frf(system: System, force, omega_range, harmonics=3, n_time: int | None 
     x_ref = max(x_ref, 1e-300)
     f_ref = max(np.abs(fvec).max(), np.abs(system.static_force).max(), 1e-300)
     N = nc * n
+    scale = np.append(np.full(N, f_ref), 1.0)
+    ic, is_ = c1 * n + track, s1 * n + track  # the tracked first harmonic in z
 
     w_scale = abs(w1 - w0)  # z_N = omega / w_scale: the band has unit length
 
@@ -183,21 +304,18 @@ def hbm_frf(system: System, force, omega_range, harmonics=3, n_time: int | None 
         sol = solve(fixed, y0, f_ref)
         return np.append(sol.z, zw), sol.converged
 
-    # first point at omega_0 from the stuck linear response
-    Z = KT - w0 * w0 * M + 1j * w0 * Cl
-    xl = np.linalg.solve(Z, fvec)
-    X0 = np.zeros((nc, n))
-    if H.has_zero:
-        X0[0] = x_st
-    X0[c1], X0[s1] = xl.real, -xl.imag
-    z, ok = at_frequency(w0, X0.ravel() / x_ref)
-    if not ok:
-        raise RuntimeError(f"hbm_frf: no solution at the first frequency {w0:.6g} rad/s")
+    def on_plane(anchor, t, sigma, z0):
+        """The solution on the hyperplane t . (z - anchor) = sigma, from z0."""
+
+        def corrector(y, jacobian):
+            r, J = residual(y, jacobian)
+            return (np.append(r, t @ (y - anchor) - sigma),
+                    None if J is None else np.vstack([J, t]))
+
+        return solve(corrector, z0, scale)
+
     direction = np.sign(w1 - w0)
-    t = None
-    ds = STEP_INITIAL
-    pts, stab, folds = [], [], []
-    at_end = False
+    orientation = [0.0]
 
     def tangent(J, t_prev):
         """Unit null vector of J, with sign(det [J; t]) kept along the branch.
@@ -212,55 +330,155 @@ def hbm_frf(system: System, force, omega_range, harmonics=3, n_time: int | None 
         rhs = np.zeros(N + 1)
         rhs[-1] = 1.0
         tv = sla.lu_solve(lu, rhs, check_finite=False)  # prev . tv = 1
-        return tv / np.linalg.norm(tv), _det_sign(lu), lu
+        tv /= np.linalg.norm(tv)
+        sign = _det_sign(lu)
+        if t_prev is None:
+            orientation[0] = sign
+        elif sign != orientation[0]:
+            tv = -tv
+        return tv, lu
 
-    r0, J0 = residual(z)
+    a_floor = AMPLITUDE_FLOOR
+
+    def uv(z, t):
+        """(omega, ln A) of the tracked amplitude and their derivatives along s."""
+        yc, ys = z[ic], z[is_]
+        a2 = max(yc * yc + ys * ys, a_floor * a_floor)
+        return ((z[N], 0.5 * np.log(a2)),
+                (t[N], (yc * t[ic] + ys * t[is_]) / a2))
+
+    def stable_at(p):
+        return _stable(system, H, p.z[N] * w_scale, p.J, x_ref, p.lu) if stability else True
+
+    def point(z, J, t_prev):
+        t, lu = tangent(J, t_prev)
+        return _Point(z, J, t, lu)
+
+    # first point at omega_0 from the stuck linear response
+    Z = KT - w0 * w0 * M + 1j * w0 * Cl
+    xl = np.linalg.solve(Z, fvec)
+    X0 = np.zeros((nc, n))
+    if H.has_zero:
+        X0[0] = x_st
+    X0[c1], X0[s1] = xl.real, -xl.imag
+    z, ok = at_frequency(w0, X0.ravel() / x_ref)
+    if not ok:
+        raise RuntimeError(f"hbm_frf: no solution at the first frequency {w0:.6g} rad/s")
+    p = point(z, residual(z)[1], None)
+    p.stable = stable_at(p)
+    pts = [p]
+    folds = []
+    if progress is not None:
+        progress(w0, 1)
+    ds = control.first_step
     while len(pts) < max_points:
-        X = z[:N].reshape(nc, n) * x_ref
-        w = z[N] * w_scale
-        pts.append((w, X))
-        t_new, sign, lu = tangent(J0, t)
-        stab.append(_stable(system, H, w, J0, x_ref, lu) if stability else True)
-        if progress is not None:
-            progress(w, len(pts))
-        if at_end or (len(pts) > 1 and (w - w0) * direction < 0):
+        p = pts[-1]
+        w = p.z[N] * w_scale
+        if (len(pts) > 1 and (w - w0) * direction < 0) or (
+                len(pts) > 1 and (w - w1) * direction >= 0):
             break  # at the end, or turned back past the start
-        if t is None:
-            orientation = sign
-        elif sign != orientation:
-            t_new = -t_new
-        if t is not None and np.sign(t_new[N]) != np.sign(t[N]):
-            folds.append(len(pts) - 1)
-        t = t_new
         while True:
-            z_pred = z + ds * t
-
-            def corrector(y, jacobian, z_pred=z_pred, t=t):
-                r, J = residual(y, jacobian)
-                return np.append(r, t @ (y - z_pred)), (None if J is None else np.vstack([J, t]))
-
-            scale = np.append(np.full(N, f_ref), 1.0)
-            sol = solve(corrector, z_pred, scale)
+            z_pred = p.z + ds * p.t
+            sol = on_plane(p.z, p.t, ds, z_pred)
             if sol.converged:
-                break
-            ds *= 0.5
+                q = point(sol.z, sol.jacobian[:N], p.t)
+                p0, T0 = uv(p.z, p.t)
+                p1, T1 = uv(q.z, q.t)
+                chord = chord_error(p0, p1, T0, T1, ds)
+                f = step_factor(control, float(np.linalg.norm(q.z - z_pred)),
+                                tangent_angle(p.t, q.t), chord)
+                if accepted(control, f, chord, ds):
+                    break
+                ds /= min(max(f, 1.0 / SAFETY), CUT)
+            else:
+                ds *= 0.5
             if ds < STEP_MIN:
                 raise RuntimeError(f"hbm_frf: continuation stalled at {w:.6g} rad/s")
-        z, J0 = sol.z, sol.jacobian[:N]
-        if (z[N] * w_scale - w1) * direction >= 0:  # past the end: the point at omega_1
-            frac = (w1 / w_scale - pts[-1][0] / w_scale) / (z[N] - pts[-1][0] / w_scale)
-            y0 = pts[-1][1].ravel() / x_ref + frac * (z[:N] - pts[-1][1].ravel() / x_ref)
+        if (q.z[N] * w_scale - w1) * direction >= 0:  # past the end: the point at omega_1
+            frac = (w1 / w_scale - p.z[N]) / (q.z[N] - p.z[N])
+            y0 = p.z[:N] + frac * (q.z[:N] - p.z[:N])
             z_end, ok = at_frequency(w1, y0)
             if ok:
-                z, J0 = z_end, residual(z_end)[1]
-            at_end = True
-        if sol.iterations <= EASY_ITERATIONS:
-            ds = min(ds * STEP_GROWTH, STEP_MAX)
+                q = point(z_end, residual(z_end)[1], p.t)
+        if np.sign(q.t[N]) != np.sign(p.t[N]):
+            folds.append(len(pts))
+        q.stable = stable_at(q)
+        pts.append(q)
+        if progress is not None:
+            progress(q.z[N] * w_scale, len(pts))
+        ds = next_step(control, ds, f, sol.iterations <= EASY_ITERATIONS)
+
+    # ---- the peaks and phase resonances, located along the branch
+    def along(j):
+        """sigma -> the point on the hyperplane of point j at sigma, and sigma_hi."""
+        a, b = pts[j], pts[j + 1]
+        hi = float(a.t @ (b.z - a.z))
+        cache = {}
+
+        def at(sigma):
+            if sigma not in cache:
+                z0 = a.z + (sigma / hi) * (b.z - a.z)
+                sol = on_plane(a.z, a.t, sigma, z0)
+                if not sol.converged:
+                    raise RuntimeError("hbm_frf: no solution while locating a peak at "
+                                       f"{z0[N] * w_scale:.6g} rad/s")
+                cache[sigma] = point(sol.z, sol.jacobian[:N], a.t)
+            return cache[sigma]
+
+        return at, hi
+
+    def slope(p):
+        return uv(p.z, p.t)[1][1]
+
+    def xtol_of(j):
+        """sigma tolerance for peak_tolerance in omega: d omega = w_scale t_N d sigma."""
+        t_n = max(abs(pts[j].t[N]), abs(pts[j + 1].t[N]), 1e-3)
+        return peak_tolerance * pts[j].z[N] / t_n / 4
+
+    g_peak = np.array([slope(p) for p in pts])
+    peak_points = []
+    for j in sign_changes(g_peak):
+        if not g_peak[j] > 0:
+            continue  # a minimum
+        at, hi = along(j)
+        sigma = root_on_interval(lambda s, at=at: slope(at(s)), hi, xtol_of(j),
+                                 g_peak[j], g_peak[j + 1])
+        if sigma in (0.0, hi):
+            continue  # on a point already there
+        q = at(sigma)
+        q.stable = stable_at(q)
+        peak_points.append((j, q))
+    phase = []
+    xc = np.array([p.z[ic] for p in pts])
+    for j in sign_changes(xc):
+        a, b = pts[j], pts[j + 1]
+        lagging = (xc[j] - xc[j + 1]) * (b.z[N] - a.z[N]) > 0  # X_c falls as omega grows
+        if not (lagging and a.z[is_] > 0 and b.z[is_] > 0):
+            continue
+        at, hi = along(j)
+        sigma = root_on_interval(lambda s, at=at: at(s).z[ic], hi, xtol_of(j), xc[j], xc[j + 1])
+        q = at(sigma) if 0 < sigma < hi else (a if sigma == 0 else b)
+        phase.append(PhaseResonance(float(q.z[N] * w_scale),
+                                    float(np.hypot(q.z[ic], q.z[is_]) * x_ref)))
+    # insert the peaks, from the last, and shift the folds after them
+    peaks = []
+    for j, q in reversed(peak_points):
+        pts.insert(j + 1, q)
+        folds = [k + 1 if k > j else k for k in folds]
+    offset = 0
+    for j, q in peak_points:
+        idx = j + 1 + offset
+        offset += 1
+        peaks.append(Peak(float(q.z[N] * w_scale), float(np.hypot(q.z[ic], q.z[is_]) * x_ref),
+                          bool(q.stable), idx))
     return Branch(
-        omega=np.array([p[0] for p in pts]),
-        X=np.array([p[1] for p in pts]),
-        stable=np.array(stab, dtype=bool),
+        omega=np.array([p.z[N] * w_scale for p in pts]),
+        X=np.array([p.z[:N].reshape(nc, n) * x_ref for p in pts]),
+        stable=np.array([p.stable for p in pts], dtype=bool),
         folds=np.array(folds, dtype=int),
         harmonics=H,
         force=fvec,
+        track=track,
+        peaks=tuple(peaks),
+        phase_resonances=tuple(phase),
     )

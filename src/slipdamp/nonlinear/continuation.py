@@ -1,0 +1,214 @@
+"""Step control of a pseudo-arc-length continuation, and the roots of a function
+along the traced branch (peaks, phase resonance).
+
+The branch z(s) (s its arc length in the scaled unknowns of the caller) is
+traced by a tangent predictor z_p = z_0 + ds t_0 and a corrector onto R = 0
+and t_0 . (z - z_p) = 0.  Each corrected step is judged by three errors, each
+of which falls with the step as a known power:
+
+* the predictor-corrector distance d = ||z_c - z_p|| ~ kappa ds^2 / 2 against
+  :attr:`StepControl.pc_distance`;
+* the turning of the tangent, alpha = angle(t_0, t_1) ~ kappa ds, against
+  :attr:`StepControl.angle`;
+* the chord error of the traced output: in the plane (u, v) = (omega, ln A),
+  A the amplitude of the tracked coordinate, the cubic Hermite interpolant
+  of the two end points and their tangents T_0, T_1 (d/ds) has its midpoint
+  at the chord's midpoint plus ds (T_0 - T_1) / 8, and the curve deviates
+  from the straight segment drawn between the two points, at the same
+  frequency, by
+
+      e = | d_v - (Delta v / Delta u) d_u |,   (d_u, d_v) = ds (T_0 - T_1) / 8,
+
+  ~ ds^2 |v''| / 8, against :attr:`StepControl.chord_tolerance`.
+
+The step is divided by f = max(sqrt(d / d_0), alpha / alpha_0,
+sqrt(e / e_0)) (Allgower and Georg's step adaptation with the chord error
+added): a step with f > :data:`REJECT`, or with a chord error above e_0, is
+refused and retried with ds / f (at most :data:`CUT` times shorter), any other
+is accepted and the next one is :data:`SAFETY` ds / f, grown at most
+:data:`GROWTH` times and capped at :attr:`StepControl.max_step`.  So every
+accepted step meets the chord tolerance, and the other two within a factor
+REJECT (they only keep the corrector on its branch).
+
+Points per peak.  Near a resonance peak A = A_0 / sqrt(1 + (omega -
+omega_0)^2 / gamma^2) (half-power band 2 gamma), ln A has the curvature
+1 / gamma^2 at the top, so a chord error e_0 = 1 / (2 N^2) gives frequency
+steps of at most 2 gamma / N: N points across the half-power band, and a
+polyline through the points within e_0 (relative) of the curve.  The chord
+criterion is left out of a step whose two tangents point to opposite
+frequency directions (a fold lies inside; the other two still apply).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import brentq
+
+#: default largest step, in the caller's scaled arc length (for hbm_frf the band
+#: and the largest linear response have unit length)
+DEFAULT_MAX_STEP = 0.1
+#: default points across the half-power band of a resonance peak (chord error
+#: 1 / (2 N^2) = 0.35 % of the amplitude)
+DEFAULT_POINTS_PER_PEAK = 12
+#: nominal predictor-corrector distance (scaled units) and tangent turning (rad)
+PC_DISTANCE = 0.02
+ANGLE = 0.2
+#: a corrected step whose error factor exceeds REJECT (or whose chord error
+#: exceeds the tolerance) is retried with ds / f (at most CUT shorter); an accepted
+#: one lets the next be SAFETY ds / f, at most GROWTH ds
+REJECT = 2.0
+CUT = 4.0
+GROWTH = 2.0
+SAFETY = 0.9
+#: growth of the fixed rule (StepControl.fixed) after an easy corrector
+FIXED_GROWTH = 1.5
+#: steps this short (relative to max_step) are accepted whatever their errors:
+#: the kinks of a sampled hysteresis are not resolved below it
+FLOOR = 1e-4
+
+
+@dataclass(frozen=True)
+class StepControl:
+    """The step control's settings (module docstring).
+
+    Parameters
+    ----------
+    max_step : float
+        Largest arc-length step (scaled units), > 0.
+    points_per_peak : float
+        N, the points across the half-power band of a resonance peak, >= 2;
+        sets the chord tolerance 1 / (2 N^2).
+    initial_step : float, optional
+        First step; default max_step / 10.
+    pc_distance, angle : float
+        The nominal predictor-corrector distance d_0 and turning alpha_0 (rad).
+    adaptive : bool
+        False: the fixed rule of :meth:`fixed` (every converged step accepted,
+        grown by FIXED_GROWTH after an easy corrector, capped at max_step),
+        kept to measure what the control gains (benchmarks/hbm_peak.py).
+    """
+
+    max_step: float = DEFAULT_MAX_STEP
+    points_per_peak: float = DEFAULT_POINTS_PER_PEAK
+    initial_step: float | None = None
+    pc_distance: float = PC_DISTANCE
+    angle: float = ANGLE
+    adaptive: bool = True
+
+    @classmethod
+    def fixed(cls, initial_step: float = 0.02, max_step: float = 0.1) -> StepControl:
+        """The fixed rule: no error control, growth FIXED_GROWTH up to ``max_step``."""
+        return cls(max_step=max_step, initial_step=initial_step, adaptive=False)
+
+    def __post_init__(self):
+        if not (math.isfinite(self.max_step) and self.max_step > 0):
+            raise ValueError(f"max_step: must be positive, got {self.max_step!r}")
+        if not (math.isfinite(self.points_per_peak) and self.points_per_peak >= 2):
+            raise ValueError(f"points_per_peak: must be >= 2, got {self.points_per_peak!r}")
+
+    @property
+    def chord_tolerance(self) -> float:
+        """e_0 = 1 / (2 N^2), the chord error in ln A."""
+        return 0.5 / self.points_per_peak**2
+
+    @property
+    def first_step(self) -> float:
+        return self.max_step / 10 if self.initial_step is None else min(self.initial_step,
+                                                                         self.max_step)
+
+    @property
+    def floor(self) -> float:
+        """Steps at or below this are accepted whatever their errors."""
+        return FLOOR * self.max_step
+
+
+def chord_error(p0, p1, T0, T1, ds: float) -> float:
+    """Deviation e of the curve from its chord at fixed u (module docstring).
+
+    Parameters
+    ----------
+    p0, p1 : (u, v)
+        The end points of the step (u = omega in any unit, v = ln A).
+    T0, T1 : (du/ds, dv/ds)
+        Their tangents, per unit of arc length s.
+    ds : float
+        The step's arc length.
+
+    Returns
+    -------
+    float
+        |d_v - (Delta v / Delta u) d_u| with (d_u, d_v) = ds (T0 - T1) / 8
+        (in units of v); 0 where a fold lies inside (T0_u T1_u <= 0, or the chord
+        runs against the tangents).
+    """
+    du = p1[0] - p0[0]
+    if T0[0] * T1[0] <= 0 or du * T0[0] <= 0:
+        return 0.0
+    d_u = ds * (T0[0] - T1[0]) / 8.0
+    d_v = ds * (T0[1] - T1[1]) / 8.0
+    return float(abs(d_v - (p1[1] - p0[1]) / du * d_u))
+
+
+def step_factor(control: StepControl, pc_distance: float, angle: float,
+                chord: float) -> float:
+    """f = max(sqrt(d / d_0), alpha / alpha_0, sqrt(e / e_0)) (module docstring)."""
+    return max(
+        math.sqrt(max(pc_distance, 0.0) / control.pc_distance),
+        angle / control.angle,
+        math.sqrt(max(chord, 0.0) / control.chord_tolerance),
+    )
+
+
+def accepted(control: StepControl, factor: float, chord: float, ds: float) -> bool:
+    """Whether a corrected step of length ``ds`` stands: f <= REJECT and the chord
+    error within e_0, or a step at the floor (always, for the fixed rule)."""
+    if not control.adaptive:
+        return True
+    return (factor <= REJECT and chord <= control.chord_tolerance) or ds <= control.floor
+
+
+def tangent_angle(t0: np.ndarray, t1: np.ndarray) -> float:
+    """The angle (rad) between two unit tangents."""
+    return float(np.arccos(np.clip(np.dot(t0, t1), -1.0, 1.0)))
+
+
+def next_step(control: StepControl, ds: float, factor: float, easy: bool = True) -> float:
+    """The step after an accepted one of length ``ds`` with error ``factor``, whose
+    corrector was ``easy`` (no growth otherwise)."""
+    if not control.adaptive:
+        return min(ds * FIXED_GROWTH, control.max_step) if easy else ds
+    if not easy:
+        factor = max(factor, 1.0)
+    return min(SAFETY * ds / max(factor, SAFETY / GROWTH), control.max_step)
+
+
+def sign_changes(g: np.ndarray) -> np.ndarray:
+    """Indices j with g_j and g_{j+1} of strictly opposite signs, or g_{j+1} = 0 after
+    a nonzero g_j (a root in (j, j+1])."""
+    g = np.asarray(g, dtype=float)
+    a, b = g[:-1], g[1:]
+    return np.flatnonzero((a * b < 0) | ((b == 0) & (a != 0)))
+
+
+def root_on_interval(g: Callable[[float], float], hi: float, xtol: float,
+                     g0: float | None = None, g1: float | None = None) -> float:
+    """The root sigma in [0, hi] of g, bracketed by g(0) and g(hi) of opposite signs,
+    to ``xtol`` (Brent's method)."""
+    a = g(0.0) if g0 is None else g0
+    b = g(hi) if g1 is None else g1
+    if a == 0:
+        return 0.0
+    if b == 0:
+        return hi
+    if a * b > 0:
+        raise ValueError("root_on_interval: g(0) and g(hi) must differ in sign")
+    cache = {0.0: a, hi: b}
+
+    def f(s):
+        return cache[s] if s in cache else g(s)
+
+    return float(brentq(f, 0.0, hi, xtol=xtol))
