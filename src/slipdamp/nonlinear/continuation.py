@@ -3,40 +3,49 @@ along the traced branch (peaks, phase resonance).
 
 The branch z(s) (s its arc length in the scaled unknowns of the caller) is
 traced by a tangent predictor z_p = z_0 + ds t_0 and a corrector onto R = 0
-and t_0 . (z - z_p) = 0.  Each corrected step is judged by three errors, each
-of which falls with the step as a known power:
+and t_0 . (z - z_p) = 0.  Each corrected step is solved once more at its
+middle (on the hyperplane t_0 . (z - z_0) = ds / 2, from the cubic Hermite
+midpoint (z_0 + z_1) / 2 + ds (t_0 - t_1) / 8) and judged by three errors:
 
 * the predictor-corrector distance d = ||z_c - z_p|| ~ kappa ds^2 / 2 against
   :attr:`StepControl.pc_distance`;
 * the turning of the tangent, alpha = angle(t_0, t_1) ~ kappa ds, against
   :attr:`StepControl.angle`;
-* the chord error of the traced output: in the plane (u, v) = (omega, ln A),
-  A the amplitude of the tracked coordinate, the cubic Hermite interpolant
-  of the two end points and their tangents T_0, T_1 (d/ds) has its midpoint
-  at the chord's midpoint plus ds (T_0 - T_1) / 8, and the curve deviates
-  from the straight segment drawn between the two points, at the same
-  frequency, by
+* the chord error of the traced output A (the amplitude of the tracked
+  coordinate): the deviation of the computed midpoint (u_m, A_m), u = omega,
+  from the straight segment between the step's ends at the same frequency,
 
-      e = | d_v - (Delta v / Delta u) d_u |,   (d_u, d_v) = ds (T_0 - T_1) / 8,
+      e = | A_m - A_0 - (A_1 - A_0) (u_m - u_0) / (u_1 - u_0) | / min(A_0, A_m, A_1),
 
-  ~ ds^2 |v''| / 8, against :attr:`StepControl.chord_tolerance`.
+  ~ ds^2 |A''| / (8 A) on a smooth curve, against :data:`SMOOTH_BOUND` e_0 =
+  3.6 e_0 there (e_0 = :attr:`StepControl.chord_tolerance`): the polyline
+  through the three points then lies within e / 4 < e_0 of the curve.  Where the midpoint
+  departs from its Hermite prediction by more than e / 4 the curve is not
+  smooth within the step (a corner, such as a slider starting to slip), and
+  the bound is :data:`CORNER_BOUND` e_0 = e_0 / 2, which keeps the polyline within e_0 of a corner
+  anywhere in the step.  Each half of the step is held to e_0 as well, by the
+  offset of its cubic Hermite midpoint from its chord,
+  |d_A - (Delta A / Delta u) d_u| / min(A), (d_u, d_A) = (ds / 2) (T_a - T_b) / 8
+  from the tangents T = (du/ds, dA/ds) at its ends: this sees a corner whose
+  two sides happen to put the step's midpoint on the step's chord.
 
 The step is divided by f = max(sqrt(d / d_0), alpha / alpha_0,
-sqrt(e / e_0)) (Allgower and Georg's step adaptation with the chord error
-added): a step with f > :data:`REJECT`, or with a chord error above e_0, is
-refused and retried with ds / f (at most :data:`CUT` times shorter), any other
-is accepted and the next one is :data:`SAFETY` ds / f, grown at most
-:data:`GROWTH` times and capped at :attr:`StepControl.max_step`.  So every
-accepted step meets the chord tolerance, and the other two within a factor
-REJECT (they only keep the corrector on its branch).
+sqrt(e / e_bound)) (Allgower and Georg's step adaptation with the chord error
+added): a step with f > :data:`REJECT`, or with a chord error above its
+bound, is refused and retried with ds / f (at most :data:`CUT` times
+shorter); an accepted one adds its midpoint and its end to the branch, and
+the next step is :data:`SAFETY` ds / f, grown at most :data:`GROWTH` times and
+capped at :attr:`StepControl.max_step`.  So every accepted step meets the
+chord bound, the other two within a factor REJECT (they keep the corrector
+on its branch).  The chord criterion is left out of a step whose midpoint
+does not lie between its ends in frequency (a fold lies inside; the other two
+still apply).
 
 Points per peak.  Near a resonance peak A = A_0 / sqrt(1 + (omega -
-omega_0)^2 / gamma^2) (half-power band 2 gamma), ln A has the curvature
-1 / gamma^2 at the top, so a chord error e_0 = 1 / (2 N^2) gives frequency
-steps of at most 2 gamma / N: N points across the half-power band, and a
-polyline through the points within e_0 (relative) of the curve.  The chord
-criterion is left out of a step whose two tangents point to opposite
-frequency directions (a fold lies inside; the other two still apply).
+omega_0)^2 / gamma^2) (half-power band 2 gamma), A'' / A = -1 / gamma^2 at
+the top, so e_0 = 1 / (2 N^2) gives points at most 2 gamma / N apart there:
+at least N points across the half-power band, and a polyline within e_0
+(relative) of the curve everywhere.
 """
 
 from __future__ import annotations
@@ -55,8 +64,13 @@ DEFAULT_MAX_STEP = 0.1
 #: 1 / (2 N^2) = 0.35 % of the amplitude)
 DEFAULT_POINTS_PER_PEAK = 12
 #: nominal predictor-corrector distance (scaled units) and tangent turning (rad)
-PC_DISTANCE = 0.02
-ANGLE = 0.2
+PC_DISTANCE = 0.05
+ANGLE = 0.35
+#: bounds on the chord error, in units of e_0, of a smooth step (the polyline
+#: through its three points within e / 4, with a margin for the higher-order
+#: terms) and of a step with a corner inside
+SMOOTH_BOUND = 3.6
+CORNER_BOUND = 0.5
 #: a corrected step whose error factor exceeds REJECT (or whose chord error
 #: exceeds the tolerance) is retried with ds / f (at most CUT shorter); an accepted
 #: one lets the next be SAFETY ds / f, at most GROWTH ds
@@ -112,7 +126,7 @@ class StepControl:
 
     @property
     def chord_tolerance(self) -> float:
-        """e_0 = 1 / (2 N^2), the chord error in ln A."""
+        """e_0 = 1 / (2 N^2), the relative chord error allowed."""
         return 0.5 / self.points_per_peak**2
 
     @property
@@ -126,49 +140,89 @@ class StepControl:
         return FLOOR * self.max_step
 
 
-def chord_error(p0, p1, T0, T1, ds: float) -> float:
-    """Deviation e of the curve from its chord at fixed u (module docstring).
+def chord_error(p0, pm, p1) -> float:
+    """Relative deviation e of the midpoint from the chord at its frequency.
 
     Parameters
     ----------
-    p0, p1 : (u, v)
-        The end points of the step (u = omega in any unit, v = ln A).
-    T0, T1 : (du/ds, dv/ds)
-        Their tangents, per unit of arc length s.
-    ds : float
-        The step's arc length.
+    p0, pm, p1 : (u, A)
+        The start, middle and end of a step (u = omega in any unit, A > 0).
 
     Returns
     -------
     float
-        |d_v - (Delta v / Delta u) d_u| with (d_u, d_v) = ds (T0 - T1) / 8
-        (in units of v); 0 where a fold lies inside (T0_u T1_u <= 0, or the chord
-        runs against the tangents).
+        |A_m - A_0 - (A_1 - A_0) (u_m - u_0) / (u_1 - u_0)| / min(A_0, A_m, A_1)
+        (module docstring); 0 when u_m is not strictly between u_0 and u_1 (a
+        fold inside).
+    """
+    (u0, a0), (um, am), (u1, a1) = p0, pm, p1
+    if not (u0 < um < u1 or u1 < um < u0):
+        return 0.0
+    chord = a0 + (a1 - a0) * (um - u0) / (u1 - u0)
+    return float(abs(am - chord) / min(a0, am, a1))
+
+
+def hermite_chord_error(p0, p1, T0, T1, ds: float) -> float:
+    """Relative deviation of the curve from the chord of two points, from their
+    tangents (the half-step estimate of the module docstring).
+
+    Parameters
+    ----------
+    p0, p1 : (u, A)
+        The two points (u = omega in any unit, A > 0).
+    T0, T1 : (du/ds, dA/ds)
+        Their tangents per unit of arc length s.
+    ds : float
+        The arc length between them.
+
+    Returns
+    -------
+    float
+        |d_A - (Delta A / Delta u) d_u| / min(A_0, A_1), (d_u, d_A) = ds (T0 - T1) / 8
+        (the cubic Hermite midpoint's offset from the chord's); 0 where a fold
+        lies between (T0_u T1_u <= 0, or the chord runs against the tangents).
     """
     du = p1[0] - p0[0]
     if T0[0] * T1[0] <= 0 or du * T0[0] <= 0:
         return 0.0
     d_u = ds * (T0[0] - T1[0]) / 8.0
-    d_v = ds * (T0[1] - T1[1]) / 8.0
-    return float(abs(d_v - (p1[1] - p0[1]) / du * d_u))
+    d_a = ds * (T0[1] - T1[1]) / 8.0
+    return float(abs(d_a - (p1[1] - p0[1]) / du * d_u) / min(p0[1], p1[1]))
+
+
+def chord_bound(control: StepControl, e: float, p_hermite, pm, p0, p1) -> float:
+    """The bound on the chord error e of a step: 3.6 e_0 where the computed midpoint
+    ``pm`` lies within e / 4 of the Hermite prediction ``p_hermite`` (both (u, A),
+    compared at the same frequency along the chord p0-p1, relative to min(A)), else
+    e_0 / 2 (a corner inside; module docstring)."""
+    (u0, a0), (u1, a1) = p0, p1
+    slope = (a1 - a0) / (u1 - u0) if u1 != u0 else 0.0
+    gap = (pm[1] - p_hermite[1]) - slope * (pm[0] - p_hermite[0])
+    smooth = abs(gap) / min(a0, pm[1], a1) <= e / 4
+    return (SMOOTH_BOUND if smooth else CORNER_BOUND) * control.chord_tolerance
 
 
 def step_factor(control: StepControl, pc_distance: float, angle: float,
-                chord: float) -> float:
-    """f = max(sqrt(d / d_0), alpha / alpha_0, sqrt(e / e_0)) (module docstring)."""
+                chord: float, bound: float, half: float = 0.0) -> float:
+    """f = max(sqrt(d / d_0), alpha / alpha_0, sqrt(e / bound), sqrt(e_half / e_0))
+    (module docstring)."""
     return max(
         math.sqrt(max(pc_distance, 0.0) / control.pc_distance),
         angle / control.angle,
-        math.sqrt(max(chord, 0.0) / control.chord_tolerance),
+        math.sqrt(max(chord, 0.0) / bound),
+        math.sqrt(max(half, 0.0) / control.chord_tolerance),
     )
 
 
-def accepted(control: StepControl, factor: float, chord: float, ds: float) -> bool:
-    """Whether a corrected step of length ``ds`` stands: f <= REJECT and the chord
-    error within e_0, or a step at the floor (always, for the fixed rule)."""
+def accepted(control: StepControl, factor: float, chord: float, bound: float,
+             ds: float, half: float = 0.0) -> bool:
+    """Whether a corrected step of length ``ds`` stands: f <= REJECT, the chord
+    error within its bound and the halves' within e_0, or a step at the floor
+    (always, for the fixed rule)."""
     if not control.adaptive:
         return True
-    return (factor <= REJECT and chord <= control.chord_tolerance) or ds <= control.floor
+    return (factor <= REJECT and chord <= bound and half <= control.chord_tolerance) or (
+        ds <= control.floor)
 
 
 def tangent_angle(t0: np.ndarray, t1: np.ndarray) -> float:

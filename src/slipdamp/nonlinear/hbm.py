@@ -42,7 +42,9 @@ from .continuation import (
     SAFETY,
     StepControl,
     accepted,
+    chord_bound,
     chord_error,
+    hermite_chord_error,
     next_step,
     root_on_interval,
     sign_changes,
@@ -340,12 +342,14 @@ def hbm_frf(system: System, force, omega_range, harmonics=3, n_time: int | None 
 
     a_floor = AMPLITUDE_FLOOR
 
-    def uv(z, t):
-        """(omega, ln A) of the tracked amplitude and their derivatives along s."""
-        yc, ys = z[ic], z[is_]
-        a2 = max(yc * yc + ys * ys, a_floor * a_floor)
-        return ((z[N], 0.5 * np.log(a2)),
-                (t[N], (yc * t[ic] + ys * t[is_]) / a2))
+    def uv(z):
+        """(omega, A) of the tracked amplitude (scaled)."""
+        return z[N], max(float(np.hypot(z[ic], z[is_])), a_floor)
+
+    def duv(p):
+        """(d omega / ds, dA / ds) at a point (scaled)."""
+        yc, ys = p.z[ic], p.z[is_]
+        return p.t[N], (yc * p.t[ic] + ys * p.t[is_]) / max(float(np.hypot(yc, ys)), a_floor)
 
     def stable_at(p):
         return _stable(system, H, p.z[N] * w_scale, p.J, x_ref, p.lu) if stability else True
@@ -374,38 +378,54 @@ def hbm_frf(system: System, force, omega_range, harmonics=3, n_time: int | None 
     while len(pts) < max_points:
         p = pts[-1]
         w = p.z[N] * w_scale
-        if (len(pts) > 1 and (w - w0) * direction < 0) or (
-                len(pts) > 1 and (w - w1) * direction >= 0):
+        if len(pts) > 1 and ((w - w0) * direction < 0 or (w - w1) * direction >= 0):
             break  # at the end, or turned back past the start
         while True:
             z_pred = p.z + ds * p.t
             sol = on_plane(p.z, p.t, ds, z_pred)
+            mid = None
+            if sol.converged and not control.adaptive:
+                q, f = point(sol.z, sol.jacobian[:N], p.t), 1.0
+                break
             if sol.converged:
                 q = point(sol.z, sol.jacobian[:N], p.t)
-                p0, T0 = uv(p.z, p.t)
-                p1, T1 = uv(q.z, q.t)
-                chord = chord_error(p0, p1, T0, T1, ds)
+                z_h = 0.5 * (p.z + q.z) + ds * (p.t - q.t) / 8  # the Hermite midpoint
+                sol_m = on_plane(p.z, p.t, 0.5 * ds, z_h)
+            if sol.converged and sol_m.converged:
+                mid = point(sol_m.z, sol_m.jacobian[:N], p.t)
+                p0, pm, p1 = uv(p.z), uv(mid.z), uv(q.z)
+                chord = chord_error(p0, pm, p1)
+                bound = chord_bound(control, chord, uv(z_h), pm, p0, p1)
+                T0, Tm, T1 = (duv(r) for r in (p, mid, q))
+                half = max(hermite_chord_error(p0, pm, T0, Tm, 0.5 * ds),
+                           hermite_chord_error(pm, p1, Tm, T1, 0.5 * ds))
                 f = step_factor(control, float(np.linalg.norm(q.z - z_pred)),
-                                tangent_angle(p.t, q.t), chord)
-                if accepted(control, f, chord, ds):
+                                tangent_angle(p.t, q.t), chord, bound, half)
+                if accepted(control, f, chord, bound, ds, half):
                     break
                 ds /= min(max(f, 1.0 / SAFETY), CUT)
             else:
                 ds *= 0.5
             if ds < STEP_MIN:
                 raise RuntimeError(f"hbm_frf: continuation stalled at {w:.6g} rad/s")
+        new = [q] if mid is None else [mid, q]
         if (q.z[N] * w_scale - w1) * direction >= 0:  # past the end: the point at omega_1
-            frac = (w1 / w_scale - p.z[N]) / (q.z[N] - p.z[N])
-            y0 = p.z[:N] + frac * (q.z[:N] - p.z[:N])
+            if mid is not None and (mid.z[N] * w_scale - w1) * direction >= 0:
+                new = [mid]  # the midpoint is past the end already
+            last = new[-2] if len(new) > 1 else p
+            past = new[-1]
+            frac = (w1 / w_scale - last.z[N]) / (past.z[N] - last.z[N])
+            y0 = last.z[:N] + frac * (past.z[:N] - last.z[:N])
             z_end, ok = at_frequency(w1, y0)
             if ok:
-                q = point(z_end, residual(z_end)[1], p.t)
-        if np.sign(q.t[N]) != np.sign(p.t[N]):
-            folds.append(len(pts))
-        q.stable = stable_at(q)
-        pts.append(q)
+                new[-1] = point(z_end, residual(z_end)[1], last.t)
+        for q in new:
+            if np.sign(q.t[N]) != np.sign(pts[-1].t[N]):
+                folds.append(len(pts))
+            q.stable = stable_at(q)
+            pts.append(q)
         if progress is not None:
-            progress(q.z[N] * w_scale, len(pts))
+            progress(pts[-1].z[N] * w_scale, len(pts))
         ds = next_step(control, ds, f, sol.iterations <= EASY_ITERATIONS)
 
     # ---- the peaks and phase resonances, located along the branch
@@ -428,7 +448,8 @@ def hbm_frf(system: System, force, omega_range, harmonics=3, n_time: int | None 
         return at, hi
 
     def slope(p):
-        return uv(p.z, p.t)[1][1]
+        """dA/ds of the tracked amplitude (scaled) along the branch."""
+        return duv(p)[1]
 
     def xtol_of(j):
         """sigma tolerance for peak_tolerance in omega: d omega = w_scale t_N d sigma."""
@@ -443,11 +464,12 @@ def hbm_frf(system: System, force, omega_range, harmonics=3, n_time: int | None 
         at, hi = along(j)
         sigma = root_on_interval(lambda s, at=at: slope(at(s)), hi, xtol_of(j),
                                  g_peak[j], g_peak[j + 1])
-        if sigma in (0.0, hi):
-            continue  # on a point already there
-        q = at(sigma)
-        q.stable = stable_at(q)
-        peak_points.append((j, q))
+        if 0.0 < sigma < hi:
+            q = at(sigma)
+            q.stable = stable_at(q)
+            peak_points.append((j, q, True))
+        else:  # on a point already there
+            peak_points.append((j, pts[j] if sigma == 0.0 else pts[j + 1], False))
     phase = []
     xc = np.array([p.z[ic] for p in pts])
     for j in sign_changes(xc):
@@ -461,16 +483,13 @@ def hbm_frf(system: System, force, omega_range, harmonics=3, n_time: int | None 
         phase.append(PhaseResonance(float(q.z[N] * w_scale),
                                     float(np.hypot(q.z[ic], q.z[is_]) * x_ref)))
     # insert the peaks, from the last, and shift the folds after them
-    peaks = []
-    for j, q in reversed(peak_points):
-        pts.insert(j + 1, q)
-        folds = [k + 1 if k > j else k for k in folds]
-    offset = 0
-    for j, q in peak_points:
-        idx = j + 1 + offset
-        offset += 1
-        peaks.append(Peak(float(q.z[N] * w_scale), float(np.hypot(q.z[ic], q.z[is_]) * x_ref),
-                          bool(q.stable), idx))
+    for j, q, new in reversed(peak_points):
+        if new:
+            pts.insert(j + 1, q)
+            folds = [k + 1 if k > j else k for k in folds]
+    index = {id(p): i for i, p in enumerate(pts)}
+    peaks = [Peak(float(q.z[N] * w_scale), float(np.hypot(q.z[ic], q.z[is_]) * x_ref),
+                  bool(q.stable), index[id(q)]) for _, q, _ in peak_points]
     return Branch(
         omega=np.array([p.z[N] * w_scale for p in pts]),
         X=np.array([p.z[:N].reshape(nc, n) * x_ref for p in pts]),
