@@ -41,6 +41,10 @@ NLMODES_LEVELS = 30
 #: checked by tests/system/test_hbm_cli.py
 HBM_HARMONICS = 3
 HBM_CUTOFF_HZ = 5000.0
+#: defaults of ``hbm --max-step`` and ``--points-per-peak`` (nonlinear/continuation.py
+#: DEFAULT_MAX_STEP, DEFAULT_POINTS_PER_PEAK), checked by tests/system/test_hbm_cli.py
+HBM_MAX_STEP = 0.1
+HBM_POINTS_PER_PEAK = 12
 
 
 def _add_config(p: argparse.ArgumentParser) -> None:
@@ -179,6 +183,8 @@ def cmd_hbm(args) -> int:
         cutoff_hz=args.cutoff_hz,
         run_dir=args.run,
         name=args.case or Path(args.config).stem,
+        max_step=args.max_step,
+        points_per_peak=args.points_per_peak,
     )
     print(setup.describe())
     out = _out_dir(args.out)
@@ -453,6 +459,13 @@ def _parse_hbm(sub) -> None:
                    help="overlay the sweep FRF |H| x F of this run (its analysis.h5)")
     p.add_argument("--cutoff-hz", type=float, default=HBM_CUTOFF_HZ, metavar="F",
                    help=f"open-interface modes kept up to F (default {HBM_CUTOFF_HZ:g} Hz)")
+    p.add_argument("--max-step", type=float, default=HBM_MAX_STEP, metavar="S",
+                   help="largest continuation step, in units of the band and of the largest "
+                   f"stuck linear response (default {HBM_MAX_STEP:g})")
+    p.add_argument("--points-per-peak", type=float, default=HBM_POINTS_PER_PEAK, metavar="N",
+                   help="points across the half-power band of a resonance peak: the drawn "
+                   "curve stays within 1/(2 N^2) of the computed one "
+                   f"(default {HBM_POINTS_PER_PEAK:g})")
     p.add_argument("--out", required=True, metavar="DIR")
     p.add_argument("--no-figure", action="store_true", help="skip DIR/frf.png")
     p.set_defaults(func=cmd_hbm)

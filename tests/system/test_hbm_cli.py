@@ -19,13 +19,14 @@ import json
 import numpy as np
 import pytest
 from helpers import SHORT, cli_sets
+from scipy.optimize import minimize_scalar
 
 from slipdamp import cli
 from slipdamp.cli import main
 from slipdamp.config import case_config
 from slipdamp.jobs import hbm as job
 from slipdamp.model import build_model
-from slipdamp.nonlinear import fe
+from slipdamp.nonlinear import continuation, fe
 from slipdamp.record import analysis_file
 
 OVERRIDES = [
@@ -37,9 +38,15 @@ OVERRIDES = [
 BASE = ["hbm", "--case", "pristine", *cli_sets(OVERRIDES)]
 BAND = (485.0, 495.0)
 FORCES = [1e-4, 1e-3]  # N, stuck
+#: coarser than the defaults (fewer points, a quicker test): the stuck response is
+#: linear, and its peak is located along the branch whatever the spacing
+POINTS_PER_PEAK = 4
+MAX_STEP = 0.2
 
 KEYS = {
     "force_n", "frequency_hz", "tip_amplitude_mm", "stable", "folds_hz", "harmonics",
+    "receptance_mm_per_n", "peaks", "phase_resonances", "linear_references", "max_step",
+    "points_per_peak",
     "cutoff_hz", "case", "config_hash", "wall_time_s",
 }
 
@@ -79,6 +86,7 @@ def stuck_run(tmp_path_factory, reduced):
     out = tmp / "out"
     args = [*BASE, "--frequency-hz", f"{BAND[0]:g},{BAND[1]:g}",
             "--amplitude-n", ",".join(f"{F:g}" for F in FORCES), "--harmonics", "1",
+            "--points-per-peak", f"{POINTS_PER_PEAK:g}", "--max-step", f"{MAX_STEP:g}",
             "--run", str(sweep), "--out", str(out)]
     return main(args), out, sweep
 
@@ -86,6 +94,8 @@ def stuck_run(tmp_path_factory, reduced):
 def test_the_parser_spells_the_sources_defaults():
     assert cli.HBM_HARMONICS == job.DEFAULT_HARMONICS
     assert cli.HBM_CUTOFF_HZ == fe.DEFAULT_CUTOFF_HZ
+    assert cli.HBM_MAX_STEP == continuation.DEFAULT_MAX_STEP
+    assert cli.HBM_POINTS_PER_PEAK == continuation.DEFAULT_POINTS_PER_PEAK
 
 
 def test_frf_json_keys_shapes_and_figure(stuck_run, capsys):
@@ -111,23 +121,46 @@ def test_stuck_response_peaks_at_the_stuck_b1_as_high_as_the_linear_one(stuck_ru
     r, KT, b1 = reduced
     d = json.loads((stuck_run[1] / "frf.json").read_text())
     assert d["stuck_modes_hz"]["B1"] == pytest.approx(b1, rel=1e-9)
-    grid = np.linspace(*BAND, 4001)
-    for F, f, tip, stable, folds in zip(d["force_n"], d["frequency_hz"], d["tip_amplitude_mm"],
-                                        d["stable"], d["folds_hz"], strict=True):
-        f, tip = np.array(f), np.array(tip)
-        i = int(np.argmax(tip))
-        assert abs(f[i] / b1 - 1) < 0.005
-        # the peak, and every point, is the linear stuck response at its frequency
-        assert tip[i] == pytest.approx(linear_tip_mm(r, KT, f[i], F)[0], rel=0.01)
-        assert np.allclose(tip, linear_tip_mm(r, KT, f, F), rtol=1e-3)
-        # and the sampled peak is the linear one's
-        assert tip.max() == pytest.approx(linear_tip_mm(r, KT, grid, F).max(), rel=0.01)
+    assert d["max_step"] == MAX_STEP and d["points_per_peak"] == POINTS_PER_PEAK
+    # the peak of the linear stuck receptance, by golden-section search
+    res = minimize_scalar(lambda f: -linear_tip_mm(r, KT, f, 1.0)[0], bounds=BAND,
+                          method="bounded", options={"xatol": 1e-7})
+    f_peak, r_peak = float(res.x), float(-res.fun)
+    refs = d["linear_references"]
+    f_ref = np.array(refs["frequency_hz"])
+    assert f_ref[0] == pytest.approx(BAND[0]) and f_ref[-1] == pytest.approx(BAND[1])
+    # the stuck reference is the linear stuck receptance (the first-order modes against
+    # direct solves: measured 1e-12)
+    sample = f_ref[::97]
+    assert np.allclose(np.array(refs["stuck_mm_per_n"])[::97], linear_tip_mm(r, KT, sample, 1.0),
+                       rtol=1e-8)
+    # the open one is the system without its pairs: B1 lower and higher (no friction here,
+    # only the pairs' stiffness missing)
+    open_ = np.array(refs["open_mm_per_n"])
+    assert f_ref[np.argmax(open_)] < f_peak or open_.max() < r_peak
+    for F, f, tip, rec, stable, folds, peaks in zip(
+            d["force_n"], d["frequency_hz"], d["tip_amplitude_mm"], d["receptance_mm_per_n"],
+            d["stable"], d["folds_hz"], d["peaks"], strict=True):
+        f, tip, rec = np.array(f), np.array(tip), np.array(rec)
+        np.testing.assert_allclose(rec, tip / F, rtol=1e-12)
+        # every point is the linear stuck response at its frequency (the HB solution of a
+        # linear system, solved to a relative residual of 1e-9)
+        assert np.allclose(tip, linear_tip_mm(r, KT, f, F), rtol=1e-6)
+        # one located peak: the linear one, in frequency (hbm.PEAK_TOLERANCE) and height
+        # (to the solves' 1e-6 above; measured 1.4e-8)
+        (pk,) = peaks
+        assert pk["frequency_hz"] == pytest.approx(f_peak, rel=1e-6)
+        assert pk["receptance_mm_per_n"] == pytest.approx(r_peak, rel=1e-6)
+        assert pk["tip_amplitude_mm"] == pytest.approx(F * r_peak, rel=1e-6)
+        assert pk["stable"] is True and tip.max() == pytest.approx(pk["tip_amplitude_mm"])
+        assert abs(f_peak / b1 - 1) < 0.005
         assert all(stable) and folds == []
 
 
 def test_progress_and_files_are_printed(tmp_path, capsys):
     out = tmp_path / "o"
     args = [*BASE, "--frequency-hz", "495,485", "--amplitude-n", "1e-4", "--harmonics", "1",
+            "--points-per-peak", "4",
             "--no-figure", "--out", str(out)]
     assert main(args) == 0
     printed = capsys.readouterr().out
@@ -150,7 +183,7 @@ def test_a_failed_curve_is_reported_the_others_written(tmp_path, capsys, monkeyp
     monkeypatch.setattr(job, "hbm_frf", failing)
     out = tmp_path / "o"
     args = [*BASE, "--frequency-hz", "485,495", "--amplitude-n", "1e-4,2e-4", "--harmonics",
-            "1", "--out", str(out)]
+            "1", "--points-per-peak", "4", "--out", str(out)]
     assert main(args) == 1
     captured = capsys.readouterr()
     assert "F = 0.0002 N: FAILED: hbm_frf: continuation stalled" in captured.out
@@ -201,6 +234,9 @@ def test_micro_slip_lowers_and_damps_the_peak(tmp_path, reduced):
         (["--amplitude-n", "1e-4,inf"], "--amplitude-n"),
         (["--harmonics", "0"], "--harmonics"),
         (["--cutoff-hz", "-5"], "--cutoff-hz"),
+        (["--max-step", "0"], "--max-step"),
+        (["--max-step", "nan"], "--max-step"),
+        (["--points-per-peak", "1"], "--points-per-peak"),
         (["--set", "debond=[]"], "debond: the model has no contact pairs"),
         (["--set", "contact.mu_static=1.2", "--set", "contact.mu_dynamic=1.0",
           "--set", "contact.decay_s_per_m=2"], "contact.decay_s_per_m"),

@@ -12,10 +12,14 @@ the steady period.  The branch, drawn as the polyline through its points,
 agrees with it at every frequency checked, the peak included, within 0.5 %,
 and the located peak lies within 0.2 % of the reference peak's frequency.
 
-Harmonics 0..7 (n_time 112): at the default 0..3 the truncation of the
-slider force's harmonics alone shifts the first harmonic by up to 0.3 % and
-the peak frequency by 0.15 % (docs/nonlinear.md), which is not what this test
-is about.
+Harmonics 0..7 (n_time 112), because the harmonic count matters for the
+peak's frequency: the friction peak is flat (its amplitude changes by 1e-4
+over 1 % in frequency), and the truncation of the slider force's harmonics
+moves its maximum.  Measured against the same reference: harmonics 0..3
+(hbm_frf's default) keep every amplitude within 3.3e-3 but put the peak
+0.59 % high in frequency; 0..5 give the flat top two maxima, the first 0.52 %
+low; 0..7 give one, 0.084 % high.  The step control is what this test is
+about; the harmonic count is chosen elsewhere.
 """
 
 from __future__ import annotations

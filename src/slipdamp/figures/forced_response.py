@@ -1,11 +1,17 @@
-"""The forced response by harmonic balance: load-point amplitude against frequency.
+"""The forced response by harmonic balance: load-point receptance against frequency.
 
-One curve per force amplitude F (one colour each) of the first-harmonic
-amplitude of the load-point displacement (mm, logarithmic axis) along the
-branch, in the branch's order: stable parts solid, unstable parts dashed, the
-points next to a fold marked.  A swept-sine run's FRF |H(f)| scaled by each F
-may be overlaid as thin grey lines ("sweep FRF x F"), the linear-scaling
-reference of the transient solver.  Plain arrays in, PNG out.
+One curve per force amplitude F (one colour each) of the receptance |X_1| / F
+(mm/N, logarithmic axis), X_1 the first harmonic of the load-point
+displacement along the load direction, in the branch's order: stable parts
+solid, unstable parts dashed, the points next to a fold marked with open
+circles, each located peak with a filled triangle and its frequency.  The
+receptance of a linear system does not depend on F, so the curves coincide
+where the interface sticks and part where friction acts.  The linear
+references of the same reduced system with the interface stuck and open
+(thin black lines, dashed and dotted) bound them: a friction curve leaves
+the stuck one as the pairs start to slip.  A swept-sine run's FRF |H(f)|
+(mm/N) may be overlaid as a thin grey line ("sweep FRF"), the transient
+solver's response at its own amplitude.  Plain arrays in, PNG out.
 """
 
 from __future__ import annotations
@@ -20,6 +26,10 @@ from .style import SMALL, WIDTH_IN, save_figure, style
 
 #: the overlaid sweep FRF
 SWEEP_STYLE = {"color": "0.55", "lw": 0.7}
+#: the linear references, by their order in ``references``
+REFERENCE_STYLES = ({"color": "k", "lw": 0.8, "ls": (0, (5, 3))},
+                    {"color": "k", "lw": 0.8, "ls": (0, (1, 2))},
+                    {"color": "0.4", "lw": 0.8, "ls": "-."})
 
 
 def stability_segments(stable) -> list[tuple[int, int, bool]]:
@@ -38,10 +48,12 @@ def stability_segments(stable) -> list[tuple[int, int, bool]]:
 def plot_forced_response(
     force_n,
     frequency_hz,
-    amplitude_mm,
+    receptance_mm_per_n,
     stable,
     folds,
     path,
+    peaks=None,
+    references: dict[str, tuple[np.ndarray, np.ndarray]] | None = None,
     sweep: tuple[np.ndarray, np.ndarray] | None = None,
     band_hz: tuple[float, float] | None = None,
     title: str = "",
@@ -52,41 +64,57 @@ def plot_forced_response(
     ----------
     force_n : sequence of float
         The force amplitudes (N), one curve each.
-    frequency_hz, amplitude_mm, stable : sequences of arrays
-        Per force, the branch's frequencies (Hz), amplitudes (mm) and stability.
+    frequency_hz, receptance_mm_per_n, stable : sequences of arrays
+        Per force, the branch's frequencies (Hz), receptances |X_1| / F (mm/N) and
+        stability.
     folds : sequence of int arrays
         Per force, the indices of the points next to a fold.
-    sweep : (frequency_hz, |H| in m/N), optional
-        A sweep FRF, drawn as |H| x F (mm) for each force over the band.
+    peaks : sequence of lists of (frequency_hz, receptance_mm_per_n, stable), optional
+        Per force, the located peaks, annotated with their frequency.
+    references : {label: (frequency_hz, receptance_mm_per_n)}, optional
+        Linear references (such as the stuck and open interface), drawn thin
+        and black in the order given.
+    sweep : (frequency_hz, |H| in mm/N), optional
+        A sweep FRF over the band.
     band_hz : (float, float), optional
         The frequency axis' limits (the branches' last points may lie a step
         beyond); default the branches' range.
     """
     forces = [float(F) for F in force_n]
+    peaks = peaks if peaks is not None else [[] for _ in forces]
     with style():
-        fig = Figure(figsize=(WIDTH_IN, 4.5), layout="constrained")
+        fig = Figure(figsize=(WIDTH_IN, 4.8), layout="constrained")
         ax = fig.subplots()
         f_all = np.concatenate([np.asarray(f, dtype=float) for f in frequency_hz] or [[]])
-        for k, F in enumerate(forces):
-            color = f"C{k % 10}"
-            f = np.asarray(frequency_hz[k], dtype=float)
-            a = np.asarray(amplitude_mm[k], dtype=float)
-            for i, (a0, a1, ok) in enumerate(stability_segments(stable[k])):
-                ax.plot(f[a0:a1], a[a0:a1], color=color, lw=1.4, ls="-" if ok else "--",
-                        label=f"F = {F:g} N" if i == 0 else None)
-            idx = np.asarray(folds[k], dtype=int)
-            if idx.size:
-                ax.plot(f[idx], a[idx], "o", ms=5, mfc="white", mec=color, mew=1.2)
         if band_hz is not None:
             lo, hi = min(band_hz), max(band_hz)
         else:
             lo, hi = (f_all.min(), f_all.max()) if f_all.size else (None, None)
+        for k, F in enumerate(forces):
+            color = f"C{k % 10}"
+            f = np.asarray(frequency_hz[k], dtype=float)
+            r = np.asarray(receptance_mm_per_n[k], dtype=float)
+            for i, (a0, a1, ok) in enumerate(stability_segments(stable[k])):
+                ax.plot(f[a0:a1], r[a0:a1], color=color, lw=1.4, ls="-" if ok else "--",
+                        label=f"F = {F:g} N" if i == 0 else None, zorder=3)
+            idx = np.asarray(folds[k], dtype=int)
+            if idx.size:
+                ax.plot(f[idx], r[idx], "o", ms=5, mfc="white", mec=color, mew=1.2, zorder=4)
+            for j, (fp, rp, ok) in enumerate(peaks[k]):
+                ax.plot([fp], [rp], "^", ms=6, color=color, mfc=color if ok else "white",
+                        zorder=5)
+                ax.annotate(f"{fp:.2f} Hz", (fp, rp), xytext=(6, 4 + 10 * (j % 2)),
+                            textcoords="offset points", fontsize=SMALL, color=color,
+                            zorder=6)
+        for (label, (fr, rr)), st in zip((references or {}).items(), REFERENCE_STYLES,
+                                         strict=False):
+            fr, rr = np.asarray(fr, dtype=float), np.asarray(rr, dtype=float)
+            m = (fr >= lo) & (fr <= hi) if lo is not None else slice(None)
+            ax.plot(fr[m], rr[m], **st, zorder=2, label=label)
         if sweep is not None and lo is not None:
             fs, hs = (np.asarray(v, dtype=float) for v in sweep)
             band = (fs >= lo) & (fs <= hi)
-            for k, F in enumerate(forces):
-                ax.plot(fs[band], 1e3 * hs[band] * F, **SWEEP_STYLE, zorder=1,
-                        label="sweep FRF x F" if k == 0 else None)
+            ax.plot(fs[band], hs[band], **SWEEP_STYLE, zorder=1, label="sweep FRF")
         handles, labels = ax.get_legend_handles_labels()
         if any(not np.all(s) for s in stable):
             handles += [Line2D([], [], color="k", lw=1.4, ls="-"),
@@ -95,11 +123,14 @@ def plot_forced_response(
         if any(np.size(i) for i in folds):
             handles.append(Line2D([], [], ls="", marker="o", ms=5, mfc="white", mec="k"))
             labels.append("fold")
+        if any(len(p) for p in peaks):
+            handles.append(Line2D([], [], ls="", marker="^", ms=6, color="k"))
+            labels.append("peak (located)")
         ax.set_yscale("log")
         if lo is not None and hi > lo:
             ax.set_xlim(lo, hi)
         ax.set_xlabel("frequency (Hz)")
-        ax.set_ylabel("tip amplitude, 1st harmonic (mm)")
+        ax.set_ylabel("receptance |X$_1$| / F at the load point (mm/N)")
         ax.grid(True, which="major", lw=0.4, alpha=0.5)
         ax.legend(handles, labels, fontsize=SMALL, loc="best")
         if title:

@@ -20,7 +20,7 @@ midpoint (z_0 + z_1) / 2 + ds (t_0 - t_1) / 8) and judged by three errors:
   ~ ds^2 |A''| / (8 A) on a smooth curve, against :data:`SMOOTH_BOUND` e_0 =
   3.6 e_0 there (e_0 = :attr:`StepControl.chord_tolerance`): the polyline
   through the three points then lies within e / 4 < e_0 of the curve.  Where the midpoint
-  departs from its Hermite prediction by more than e / 4 the curve is not
+  departs from its Hermite prediction by more than max(e, e_0) / 4 the curve is not
   smooth within the step (a corner, such as a slider starting to slip), and
   the bound is :data:`CORNER_BOUND` e_0 = e_0 / 2, which keeps the polyline within e_0 of a corner
   anywhere in the step.  Each half of the step is held to e_0 as well, by the
@@ -192,13 +192,13 @@ def hermite_chord_error(p0, p1, T0, T1, ds: float) -> float:
 
 def chord_bound(control: StepControl, e: float, p_hermite, pm, p0, p1) -> float:
     """The bound on the chord error e of a step: 3.6 e_0 where the computed midpoint
-    ``pm`` lies within e / 4 of the Hermite prediction ``p_hermite`` (both (u, A),
-    compared at the same frequency along the chord p0-p1, relative to min(A)), else
-    e_0 / 2 (a corner inside; module docstring)."""
+    ``pm`` lies within max(e, e_0) / 4 of the Hermite prediction ``p_hermite`` (both
+    (u, A), compared at the same frequency along the chord p0-p1, relative to
+    min(A)), else e_0 / 2 (a corner inside; module docstring)."""
     (u0, a0), (u1, a1) = p0, p1
     slope = (a1 - a0) / (u1 - u0) if u1 != u0 else 0.0
     gap = (pm[1] - p_hermite[1]) - slope * (pm[0] - p_hermite[0])
-    smooth = abs(gap) / min(a0, pm[1], a1) <= e / 4
+    smooth = abs(gap) / min(a0, pm[1], a1) <= max(e, control.chord_tolerance) / 4
     return (SMOOTH_BOUND if smooth else CORNER_BOUND) * control.chord_tolerance
 
 
