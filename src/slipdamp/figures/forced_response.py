@@ -4,7 +4,8 @@ One curve per force amplitude F (one colour each) of the receptance |X_1| / F
 (mm/N, logarithmic axis), X_1 the first harmonic of the load-point
 displacement along the load direction, in the branch's order: stable parts
 solid, unstable parts dashed, the points next to a fold marked with open
-circles, each located peak with a filled triangle and its frequency.  The
+circles, each located peak with a triangle (open when unstable) and its
+frequency and receptance in the curve's legend entry.  The
 receptance of a linear system does not depend on F, so the curves coincide
 where the interface sticks and part where friction acts.  The linear
 references of the same reduced system with the interface stuck and open
@@ -21,6 +22,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
+from matplotlib.ticker import FuncFormatter
 
 from .style import SMALL, WIDTH_IN, save_figure, style
 
@@ -43,6 +45,12 @@ def stability_segments(stable) -> list[tuple[int, int, bool]]:
     stops = np.r_[edges, s.size]
     return [(int(a), int(min(b + 1, s.size)), bool(s[a])) for a, b in zip(starts, stops,
                                                                             strict=True)]
+
+
+def _few_decades(ax) -> bool:
+    """Whether the log axis spans at most two decades (minor ticks 2, 3, 5 labelled)."""
+    lo, hi = ax.get_ylim()
+    return lo > 0 and hi / lo <= 100.0
 
 
 def plot_forced_response(
@@ -94,23 +102,23 @@ def plot_forced_response(
             color = f"C{k % 10}"
             f = np.asarray(frequency_hz[k], dtype=float)
             r = np.asarray(receptance_mm_per_n[k], dtype=float)
+            label = f"F = {F:g} N" + "".join(
+                f"; peak {fp:.3f} Hz, {rp:.4g} mm/N" + ("" if ok else " (unstable)")
+                for fp, rp, ok in peaks[k])
             for i, (a0, a1, ok) in enumerate(stability_segments(stable[k])):
                 ax.plot(f[a0:a1], r[a0:a1], color=color, lw=1.4, ls="-" if ok else "--",
-                        label=f"F = {F:g} N" if i == 0 else None, zorder=3)
+                        label=label if i == 0 else None, zorder=3)
             idx = np.asarray(folds[k], dtype=int)
             if idx.size:
                 ax.plot(f[idx], r[idx], "o", ms=5, mfc="white", mec=color, mew=1.2, zorder=4)
-            for j, (fp, rp, ok) in enumerate(peaks[k]):
+            for fp, rp, ok in peaks[k]:
                 ax.plot([fp], [rp], "^", ms=6, color=color, mfc=color if ok else "white",
                         zorder=5)
-                ax.annotate(f"{fp:.2f} Hz", (fp, rp), xytext=(6, 4 + 10 * (j % 2)),
-                            textcoords="offset points", fontsize=SMALL, color=color,
-                            zorder=6)
         for (label, (fr, rr)), st in zip((references or {}).items(), REFERENCE_STYLES,
                                          strict=False):
             fr, rr = np.asarray(fr, dtype=float), np.asarray(rr, dtype=float)
             m = (fr >= lo) & (fr <= hi) if lo is not None else slice(None)
-            ax.plot(fr[m], rr[m], **st, zorder=2, label=label)
+            ax.plot(fr[m], rr[m], **st, zorder=4, label=label)
         if sweep is not None and lo is not None:
             fs, hs = (np.asarray(v, dtype=float) for v in sweep)
             band = (fs >= lo) & (fs <= hi)
@@ -127,6 +135,10 @@ def plot_forced_response(
             handles.append(Line2D([], [], ls="", marker="^", ms=6, color="k"))
             labels.append("peak (located)")
         ax.set_yscale("log")
+        plain = FuncFormatter(lambda v, _: f"{v:g}")
+        ax.yaxis.set_major_formatter(plain)
+        ax.yaxis.set_minor_formatter(FuncFormatter(
+            lambda v, _: f"{v:g}" if _few_decades(ax) and f"{v:.0e}"[0] in "235" else ""))
         if lo is not None and hi > lo:
             ax.set_xlim(lo, hi)
         ax.set_xlabel("frequency (Hz)")
