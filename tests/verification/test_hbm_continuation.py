@@ -4,11 +4,11 @@ A friction-damped oscillator, x'' + c x' + k x + f_J = f cos(omega t) with a
 Jenkins element (spring kt in series with a Coulomb slider of slip force fs),
 is traced by ``hbm_frf`` over 0.8-2.0 rad/s with the default ``max_step`` and
 ``points_per_peak``.  The reference is an independent time integration of the
-same ODE with the exact hysteretic state (stick: f_J' = kt x'; slip: f_J =
-+-fs until the velocity reverses), each phase by scipy's DOP853 with event
-location, brought to its periodic steady state by Newton's method on the
-one-period map (shooting), and its first harmonic by Fourier projection of
-the steady period.  The branch, drawn as the polyline through its points,
+same ODE with the exact hysteretic state (tests/jenkins_steady.py: stick,
+f_J' = kt x'; slip, f_J = +-fs until the velocity reverses; each phase by
+scipy's DOP853 with event location, brought to its periodic steady state by
+Newton's method on the one-period map, the first harmonic by Fourier
+projection of the steady period).  The branch, drawn as the polyline through its points,
 agrees with it at every frequency checked, the peak included, within 0.5 %,
 and the located peak lies within 0.2 % of the reference peak's frequency.
 
@@ -24,9 +24,10 @@ about; the harmonic count is chosen elsewhere.
 
 from __future__ import annotations
 
+import jenkins_steady
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
+from jenkins_steady import Oscillator
 
 from slipdamp.nonlinear import Jenkins, System, hbm_frf
 from slipdamp.nonlinear.continuation import (
@@ -44,116 +45,19 @@ from slipdamp.nonlinear.continuation import (
 #: the oscillator: m = 1, k = 1, kt = 1, fs = 0.05 N, c = 0.05 N s/m, force 0.04 N: the
 #: stuck resonance at sqrt(2) rad/s softens to 1.21 rad/s, the slider slipping between
 #: 1.10 and 1.67 rad/s
-K, KT, FS, C, F = 1.0, 1.0, 0.05, 0.05, 0.04
+OSC = Oscillator(k=1.0, kt=1.0, fs=0.05, c=0.05, f=0.04)
+F = OSC.f
 BAND = (0.8, 2.0)
 HARMONICS = 7
-RTOL, ATOL = 1e-10, 1e-12
 
 
 def system():
-    return System(np.eye(1), K * np.eye(1), C=C * np.eye(1)).add(Jenkins([1.0], KT, FS))
+    k, kt, fs, c, _ = OSC
+    return System(np.eye(1), k * np.eye(1), C=c * np.eye(1)).add(Jenkins([1.0], kt, fs))
 
 
-def _one_period(omega, t0, y0):
-    """Integrate from t0 over one period from y0 = (x, v, f_J) with |f_J| < fs (stick).
-
-    Returns the state at t0 + T and the pieces (t_a, t_b, dense solution) of x.
-    """
-    T = 2 * np.pi / omega
-    t_end = t0 + T
-
-    def stick(t, y):
-        return [y[1], F * np.cos(omega * t) - C * y[1] - K * y[0] - y[2], KT * y[1]]
-
-    def slip(t, y):
-        return [y[1], F * np.cos(omega * t) - C * y[1] - K * y[0] - y[2], 0.0]
-
-    def to_pos(t, y):
-        return y[2] - FS
-
-    def to_neg(t, y):
-        return y[2] + FS
-
-    def reversal(t, y):
-        return y[1]
-
-    to_pos.terminal, to_pos.direction = True, 1
-    to_neg.terminal, to_neg.direction = True, -1
-    reversal.terminal = True
-    t, y, mode, pieces = t0, np.array(y0, dtype=float), 0, []  # mode 0 stick, +-1 slip
-    while t < t_end - 1e-14 * T:
-        if mode == 0:
-            sol = solve_ivp(stick, (t, t_end), y, method="DOP853", rtol=RTOL, atol=ATOL,
-                            events=[to_pos, to_neg], dense_output=True)
-        else:
-            reversal.direction = -mode
-            sol = solve_ivp(slip, (t, t_end), y, method="DOP853", rtol=RTOL, atol=ATOL,
-                            events=[reversal], dense_output=True)
-        pieces.append((t, sol.t[-1], sol.sol))
-        t, y = sol.t[-1], sol.y[:, -1].copy()
-        if sol.status == 1:  # a switch
-            if mode == 0:
-                mode = 1 if sol.t_events[0].size else -1
-                y[2] = mode * FS
-            else:
-                mode, y[1] = 0, 0.0
-    return y, pieces
-
-
-def _sample(pieces, tt):
-    """The state (3, len(tt)) at the times tt from the pieces of _one_period."""
-    out = np.empty((3, tt.size))
-    for a, b, piece in pieces:
-        m = (tt >= a) & (tt <= b)
-        if m.any():
-            out[:, m] = piece(tt[m])
-    return out
-
-
-def steady_first_harmonic(omega, warmup=8, tol=1e-11):
-    """|X_1| of the periodic steady state at ``omega`` by time integration and shooting.
-
-    ``warmup`` periods from rest, then Newton's method on P(y) - y = 0, P the map
-    over one period from the phase of the last warm-up period's smallest |f_J|
-    (mid-stick, so that the map is smooth there), its Jacobian by differences.
-    Returns (|X_1|, the relative fixed-point residual).
-    """
-    T = 2 * np.pi / omega
-    y = np.zeros(3)
-    t = 0.0
-    for _ in range(warmup):
-        y, pieces = _one_period(omega, t, y)
-        t += T
-    # the section: the smallest |f_J| of the last warm-up period (in stick)
-    ts = np.linspace(t - T, t, 2001)
-    t_s = float(ts[np.argmin(np.abs(_sample(pieces, ts)[2]))])
-    y = _sample(pieces, np.array([t_s]))[:, 0]
-    assert abs(y[2]) < FS
-
-    def P(y0):
-        return _one_period(omega, t_s, y0)[0]
-
-    scale = np.array([max(abs(y[0]), 1e-3), max(abs(y[1]), 1e-3), FS])
-    res = np.inf
-    for _ in range(12):
-        r = P(y) - y
-        res = float(np.max(np.abs(r) / scale))
-        if res < tol:
-            break
-        Jm = np.empty((3, 3))
-        for k in range(3):
-            h = 1e-7 * scale[k]
-            yp = y.copy()
-            yp[k] += h
-            Jm[:, k] = (P(yp) - yp - r) / h
-        y = y - np.linalg.solve(Jm, r)
-    _, pieces = _one_period(omega, t_s, y)
-    n = 1024
-    tt = t_s + np.arange(n) * T / n
-    x = _sample(pieces, tt)[0]
-    c1 = 2 / n * np.sum(x * np.cos(omega * tt))
-    s1 = 2 / n * np.sum(x * np.sin(omega * tt))
-    return float(np.hypot(c1, s1)), res
+def steady_first_harmonic(omega):
+    return jenkins_steady.steady_first_harmonic(OSC, omega)
 
 
 @pytest.mark.slow
