@@ -37,7 +37,11 @@ shorter); an accepted one adds its midpoint and its end to the branch, and
 the next step is :data:`SAFETY` ds / f, grown at most :data:`GROWTH` times and
 capped at :attr:`StepControl.max_step`.  So every accepted step meets the
 chord bound, the other two within a factor REJECT (they keep the corrector
-on its branch).  The chord criterion is left out of a step whose midpoint
+on its branch).  Where the branch has a corner (the tangent turns by the same
+angle however short the step: a contact or slider switching state at a
+sample of the AFT), the turning is left out once a retry at most 0.6 times as
+long has turned at least 0.8 times as much.  The chord criterion is left out
+of a step whose midpoint
 does not lie between its ends in frequency (a fold lies inside; the other two
 still apply).
 
@@ -78,6 +82,10 @@ REJECT = 2.0
 CUT = 4.0
 GROWTH = 2.0
 SAFETY = 0.9
+#: a retry at most CORNER_STEP times the refused step that still turns CORNER_TURN
+#: times as much is at a corner of the branch (:func:`corner_turn`)
+CORNER_STEP = 0.6
+CORNER_TURN = 0.8
 #: growth of the fixed rule (StepControl.fixed) after an easy corrector
 FIXED_GROWTH = 1.5
 #: steps this short (relative to max_step) are accepted whatever their errors:
@@ -225,6 +233,18 @@ def accepted(control: StepControl, factor: float, chord: float, bound: float,
         ds <= control.floor)
 
 
+def corner_turn(angle: float, angle_before: float | None, ds: float,
+                ds_before: float | None) -> bool:
+    """Whether the tangent's turning ``angle`` over a step ``ds`` is a corner's: a
+    retry at most CORNER_STEP times the refused step ``ds_before`` turned at least
+    CORNER_TURN times as much (a smooth curve turns in proportion to the step; the
+    kink of a contact switching state turns by the same angle however short the
+    step, and the angle criterion is then left out)."""
+    if angle_before is None or ds_before is None or ds > CORNER_STEP * ds_before:
+        return False
+    return angle >= CORNER_TURN * angle_before
+
+
 def tangent_angle(t0: np.ndarray, t1: np.ndarray) -> float:
     """The angle (rad) between two unit tangents."""
     return float(np.arccos(np.clip(np.dot(t0, t1), -1.0, 1.0)))
@@ -246,6 +266,13 @@ def sign_changes(g: np.ndarray) -> np.ndarray:
     g = np.asarray(g, dtype=float)
     a, b = g[:-1], g[1:]
     return np.flatnonzero((a * b < 0) | ((b == 0) & (a != 0)))
+
+
+def turning_points(u: np.ndarray) -> np.ndarray:
+    """Indices i of the points where u turns back, (u_i - u_{i-1}) (u_{i+1} - u_i) < 0:
+    the points next to the folds of a branch traced in u."""
+    d = np.diff(np.asarray(u, dtype=float))
+    return np.flatnonzero(d[:-1] * d[1:] < 0) + 1
 
 
 def root_on_interval(g: Callable[[float], float], hi: float, xtol: float,

@@ -11,7 +11,7 @@ continuation: tangent predictor, corrector on R = 0 and t . (z - z_pred) = 0,
 each step accepted, refused or resized by its predictor-corrector distance,
 the turning of the tangent and the chord error of the tracked amplitude
 (continuation.py).  The tangent keeps the sign of det [dR; t^T] along the
-branch, and folds are where its frequency component changes sign; the branch
+branch, and folds are the points where the frequency turns back; the branch
 ends past omega_1, or where it turns back past omega_0; each point's
 stability is Hill's method (stability.py).  x_ref is the largest linear
 (stuck) response over the range, so that the scaled branch has unit size.
@@ -44,12 +44,14 @@ from .continuation import (
     accepted,
     chord_bound,
     chord_error,
+    corner_turn,
     hermite_chord_error,
     next_step,
     root_on_interval,
     sign_changes,
     step_factor,
     tangent_angle,
+    turning_points,
 )
 from .harmonics import Harmonics
 from .newton import solve
@@ -98,7 +100,7 @@ class Branch:
     omega: np.ndarray  #: (n_p,) rad/s
     X: np.ndarray  #: (n_p, n_coeff, n) harmonics
     stable: np.ndarray  #: (n_p,) bool
-    folds: np.ndarray  #: indices of the points next to a fold (the point after it)
+    folds: np.ndarray  #: indices of the points next to a fold: where omega turns back
     harmonics: Harmonics
     force: np.ndarray  #: (n,) amplitude of the force f cos(omega t) (N)
     track: int = 0  #: the coordinate whose amplitude steers the steps and gives the peaks
@@ -371,7 +373,6 @@ def hbm_frf(system: System, force, omega_range, harmonics=3, n_time: int | None 
     p = point(z, residual(z)[1], None)
     p.stable = stable_at(p)
     pts = [p]
-    folds = []
     if progress is not None:
         progress(w0, 1)
     ds = control.first_step
@@ -380,6 +381,7 @@ def hbm_frf(system: System, force, omega_range, harmonics=3, n_time: int | None 
         w = p.z[N] * w_scale
         if len(pts) > 1 and ((w - w0) * direction < 0 or (w - w1) * direction >= 0):
             break  # at the end, or turned back past the start
+        refused = (None, None)  # (turning, step) of the last refused try from p
         while True:
             z_pred = p.z + ds * p.t
             sol = on_plane(p.z, p.t, ds, z_pred)
@@ -399,10 +401,13 @@ def hbm_frf(system: System, force, omega_range, harmonics=3, n_time: int | None 
                 T0, Tm, T1 = (duv(r) for r in (p, mid, q))
                 half = max(hermite_chord_error(p0, pm, T0, Tm, 0.5 * ds),
                            hermite_chord_error(pm, p1, Tm, T1, 0.5 * ds))
+                turn = tangent_angle(p.t, q.t)
                 f = step_factor(control, float(np.linalg.norm(q.z - z_pred)),
-                                tangent_angle(p.t, q.t), chord, bound, half)
+                                0.0 if corner_turn(turn, refused[0], ds, refused[1]) else turn,
+                                chord, bound, half)
                 if accepted(control, f, chord, bound, ds, half):
                     break
+                refused = (turn, ds)
                 ds /= min(max(f, 1.0 / SAFETY), CUT)
             else:
                 ds *= 0.5
@@ -420,8 +425,6 @@ def hbm_frf(system: System, force, omega_range, harmonics=3, n_time: int | None 
             if ok:
                 new[-1] = point(z_end, residual(z_end)[1], last.t)
         for q in new:
-            if np.sign(q.t[N]) != np.sign(pts[-1].t[N]):
-                folds.append(len(pts))
             q.stable = stable_at(q)
             pts.append(q)
         if progress is not None:
@@ -486,15 +489,15 @@ def hbm_frf(system: System, force, omega_range, harmonics=3, n_time: int | None 
     for j, q, new in reversed(peak_points):
         if new:
             pts.insert(j + 1, q)
-            folds = [k + 1 if k > j else k for k in folds]
     index = {id(p): i for i, p in enumerate(pts)}
     peaks = [Peak(float(q.z[N] * w_scale), float(np.hypot(q.z[ic], q.z[is_]) * x_ref),
                   bool(q.stable), index[id(q)]) for _, q, _ in peak_points]
+    omega = np.array([p.z[N] * w_scale for p in pts])
     return Branch(
-        omega=np.array([p.z[N] * w_scale for p in pts]),
+        omega=omega,
         X=np.array([p.z[:N].reshape(nc, n) * x_ref for p in pts]),
         stable=np.array([p.stable for p in pts], dtype=bool),
-        folds=np.array(folds, dtype=int),
+        folds=turning_points(omega),
         harmonics=H,
         force=fvec,
         track=track,
