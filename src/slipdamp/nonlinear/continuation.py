@@ -5,51 +5,51 @@ The branch z(s) (s its arc length in the scaled unknowns of the caller) is
 traced by a tangent predictor z_p = z_0 + ds t_0 and a corrector onto R = 0
 and t_0 . (z - z_p) = 0.  Each corrected step is solved once more at its
 middle (on the hyperplane t_0 . (z - z_0) = ds / 2, from the cubic Hermite
-midpoint (z_0 + z_1) / 2 + ds (t_0 - t_1) / 8) and judged by three errors:
+midpoint (z_0 + z_1) / 2 + ds (t_0 - t_1) / 8) and judged by four errors:
 
 * the predictor-corrector distance d = ||z_c - z_p|| ~ kappa ds^2 / 2 against
-  :attr:`StepControl.pc_distance`;
+  d_0 = :attr:`StepControl.pc_distance`;
 * the turning of the tangent, alpha = angle(t_0, t_1) ~ kappa ds, against
-  :attr:`StepControl.angle`;
+  alpha_0 = :attr:`StepControl.angle`;
 * the chord error of the traced output A (the amplitude of the tracked
-  coordinate): the deviation of the computed midpoint (u_m, A_m), u = omega,
+  coordinate; u = omega): the deviation of the computed midpoint (u_m, A_m)
   from the straight segment between the step's ends at the same frequency,
 
-      e = | A_m - A_0 - (A_1 - A_0) (u_m - u_0) / (u_1 - u_0) | / min(A_0, A_m, A_1),
+      e = | A_m - A_0 - (A_1 - A_0) (u_m - u_0) / (u_1 - u_0) | / min(A_0, A_m, A_1)
 
-  ~ ds^2 |A''| / (8 A) on a smooth curve, against :data:`SMOOTH_BOUND` e_0 =
-  3.6 e_0 there (e_0 = :attr:`StepControl.chord_tolerance`): the polyline
-  through the three points then lies within e / 4 < e_0 of the curve.  Where the midpoint
-  departs from its Hermite prediction by more than max(e, e_0) / 4 the curve is not
-  smooth within the step (a corner, such as a slider starting to slip), and
-  the bound is :data:`CORNER_BOUND` e_0 = e_0 / 2, which keeps the polyline within e_0 of a corner
-  anywhere in the step.  Each half of the step is held to e_0 as well, by the
-  offset of its cubic Hermite midpoint from its chord,
-  |d_A - (Delta A / Delta u) d_u| / min(A), (d_u, d_A) = (ds / 2) (T_a - T_b) / 8
-  from the tangents T = (du/ds, dA/ds) at its ends: this sees a corner whose
-  two sides happen to put the step's midpoint on the step's chord.
+  ~ ds^2 |A''| / (8 A), against e_b = :data:`SMOOTH_BOUND` e_0 = 3.6 e_0
+  (e_0 = :attr:`StepControl.chord_tolerance`): the polyline through the three
+  points then lies within e / 4 < e_0 of a smooth curve.  Where the midpoint
+  departs from its Hermite prediction by more than max(e, e_0) / 4 the curve
+  is not smooth within the step (a corner, such as a slider starting to
+  slip), and e_b = :data:`CORNER_BOUND` e_0 = e_0 / 2, which keeps the
+  polyline within e_0 of a corner anywhere in the step;
+* the chord error of each half, estimated from its end tangents T = (du/ds,
+  dA/ds) by the offset of its Hermite midpoint from its chord,
+  e_h = |d_A - (Delta A / Delta u) d_u| / min(A), (d_u, d_A) = (ds / 2)
+  (T_a - T_b) / 8, against e_0: this sees a corner whose two sides happen to
+  put the step's midpoint on the step's chord.
 
-The step is divided by f = max(sqrt(d / d_0), alpha / alpha_0,
-sqrt(e / e_bound)) (Allgower and Georg's step adaptation with the chord error
+The step is divided by f = max(sqrt(d / d_0), alpha / alpha_0, sqrt(e / e_b),
+sqrt(e_h / e_0)) (Allgower and Georg's step adaptation with the chord errors
 added): a step with f > :data:`REJECT`, or with a chord error above its
 bound, is refused and retried with ds / f (at most :data:`CUT` times
 shorter); an accepted one adds its midpoint and its end to the branch, and
-the next step is :data:`SAFETY` ds / f, grown at most :data:`GROWTH` times and
-capped at :attr:`StepControl.max_step`.  So every accepted step meets the
-chord bound, the other two within a factor REJECT (they keep the corrector
-on its branch).  Where the branch has a corner (the tangent turns by the same
-angle however short the step: a contact or slider switching state at a
-sample of the AFT), the turning is left out once a retry at most 0.6 times as
-long has turned at least 0.8 times as much.  The chord criterion is left out
-of a step whose midpoint
-does not lie between its ends in frequency (a fold lies inside; the other two
-still apply).
+the next step is :data:`SAFETY` ds / f, at most :data:`GROWTH` times as long
+and at most :attr:`StepControl.max_step`.  So every accepted step meets the
+chord bounds, and the other two within a factor REJECT (they keep the
+corrector on its branch).  Where the branch has a corner (the tangent turns
+by the same angle however short the step: a contact or a slider switching
+state at an AFT sample), the turning is left out once a retry at most 0.6
+times as long has turned at least 0.8 times as much.  The chord criteria are
+left out of a step (or half) whose midpoint does not lie between its ends in
+frequency (a fold inside; the other two still apply).
 
 Points per peak.  Near a resonance peak A = A_0 / sqrt(1 + (omega -
 omega_0)^2 / gamma^2) (half-power band 2 gamma), A'' / A = -1 / gamma^2 at
-the top, so e_0 = 1 / (2 N^2) gives points at most 2 gamma / N apart there:
-at least N points across the half-power band, and a polyline within e_0
-(relative) of the curve everywhere.
+the top, so e_0 = 1 / (2 N^2) puts the points at most 2 gamma / N apart
+there: at least N points across the half-power band, and a polyline within
+e_0 (relative) of the curve everywhere.
 """
 
 from __future__ import annotations

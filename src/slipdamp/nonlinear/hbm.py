@@ -171,6 +171,10 @@ def _det_sign(lu) -> float:
     return float(np.prod(np.sign(np.diag(d))) * (-1.0) ** swaps)
 
 
+class _NotLocated(Exception):
+    """A corrector failed while locating a peak or phase resonance."""
+
+
 @dataclass
 class _Point:
     """A converged point of the continuation."""
@@ -443,8 +447,7 @@ def hbm_frf(system: System, force, omega_range, harmonics=3, n_time: int | None 
                 z0 = a.z + (sigma / hi) * (b.z - a.z)
                 sol = on_plane(a.z, a.t, sigma, z0)
                 if not sol.converged:
-                    raise RuntimeError("hbm_frf: no solution while locating a peak at "
-                                       f"{z0[N] * w_scale:.6g} rad/s")
+                    raise _NotLocated
                 cache[sigma] = point(sol.z, sol.jacobian[:N], a.t)
             return cache[sigma]
 
@@ -465,8 +468,11 @@ def hbm_frf(system: System, force, omega_range, harmonics=3, n_time: int | None 
         if not g_peak[j] > 0:
             continue  # a minimum
         at, hi = along(j)
-        sigma = root_on_interval(lambda s, at=at: slope(at(s)), hi, xtol_of(j),
-                                 g_peak[j], g_peak[j + 1])
+        try:
+            sigma = root_on_interval(lambda s, at=at: slope(at(s)), hi, xtol_of(j),
+                                     g_peak[j], g_peak[j + 1])
+        except _NotLocated:  # a corrector failed inside: the larger of the two points
+            sigma = 0.0 if uv(pts[j].z)[1] >= uv(pts[j + 1].z)[1] else hi
         if 0.0 < sigma < hi:
             q = at(sigma)
             q.stable = stable_at(q)
@@ -481,11 +487,15 @@ def hbm_frf(system: System, force, omega_range, harmonics=3, n_time: int | None 
         if not (lagging and a.z[is_] > 0 and b.z[is_] > 0):
             continue
         at, hi = along(j)
-        sigma = root_on_interval(lambda s, at=at: at(s).z[ic], hi, xtol_of(j), xc[j], xc[j + 1])
-        q = at(sigma) if 0 < sigma < hi else (a if sigma == 0 else b)
+        try:
+            sigma = root_on_interval(lambda s, at=at: at(s).z[ic], hi, xtol_of(j), xc[j],
+                                     xc[j + 1])
+            q = at(sigma) if 0 < sigma < hi else (a if sigma == 0 else b)
+        except _NotLocated:  # a corrector failed inside: the nearer of the two points
+            q = a if abs(xc[j]) <= abs(xc[j + 1]) else b
         phase.append(PhaseResonance(float(q.z[N] * w_scale),
                                     float(np.hypot(q.z[ic], q.z[is_]) * x_ref)))
-    # insert the peaks, from the last, and shift the folds after them
+    # insert the peaks, from the last
     for j, q, new in reversed(peak_points):
         if new:
             pts.insert(j + 1, q)
