@@ -35,12 +35,12 @@ from slipdamp.nonlinear import Jenkins, System, hbm_frf  # noqa: E402
 from slipdamp.nonlinear.continuation import StepControl  # noqa: E402
 
 BAND = (0.8, 2.0)
-#: (name, oscillator): the test's, lighter viscous damping, and micro-slip at a
-#: sharp peak
+#: (name, oscillator): the test's (tests/verification/test_hbm_continuation.py), and
+#: two with lighter viscous damping (all with fs = 0.05 N: k = 1, kt = 1)
 CASES = [
-    ("c = 0.05, f = 0.04 (macro-slip)", Oscillator(1.0, 1.0, 0.05, 0.05, 0.04)),
-    ("c = 0.01, f = 0.04 (macro-slip)", Oscillator(1.0, 1.0, 0.05, 0.01, 0.04)),
-    ("c = 0.01, f = 0.001 (micro-slip)", Oscillator(1.0, 1.0, 0.05, 0.01, 0.001)),
+    ("c = 0.05, f = 0.04", Oscillator(1.0, 1.0, 0.05, 0.05, 0.04)),
+    ("c = 0.02, f = 0.02", Oscillator(1.0, 1.0, 0.05, 0.02, 0.02)),
+    ("c = 0.01, f = 0.04", Oscillator(1.0, 1.0, 0.05, 0.01, 0.04)),
 ]
 
 
@@ -66,9 +66,17 @@ def sampled_peak(br) -> tuple[float, float, int]:
     return float(br.omega[keep][i]), float(a[i]), int(keep.size)
 
 
+def reference(osc: Oscillator, omega: float) -> float:
+    """|X_1| of the time integration's steady state (RuntimeError unless periodic to 1e-9)."""
+    a, res = steady_first_harmonic(osc, omega)
+    if not res < 1e-9:
+        raise RuntimeError(f"no periodic steady state at {omega} rad/s (residual {res:.2g})")
+    return a
+
+
 def reference_peak(osc: Oscillator, omega_guess: float) -> tuple[float, float]:
     """(omega, |X_1|) of the time integration's peak near ``omega_guess``."""
-    res = minimize_scalar(lambda w: -steady_first_harmonic(osc, w)[0],
+    res = minimize_scalar(lambda w: -reference(osc, w),
                           bounds=(0.97 * omega_guess, 1.03 * omega_guess), method="bounded",
                           options={"xatol": 1e-6})
     return float(res.x), float(-res.fun)

@@ -9,7 +9,9 @@ reverses.  Each phase is integrated by scipy's DOP853 (rtol 1e-10) with event
 location of the switch; the steady state is the fixed point of the map over
 one period from a phase where the slider sticks (the smallest |f_J| of the
 last of a few warm-up periods from rest), found by Newton's method with a
-difference Jacobian (shooting), and its first harmonic is the Fourier
+difference Jacobian and least-squares steps (shooting; a slider that sticks
+throughout leaves its offset free, a null direction of the Jacobian), and its
+first harmonic is the Fourier
 projection of the steady period on 1024 samples.
 """
 
@@ -96,8 +98,9 @@ def steady_first_harmonic(osc: Oscillator, omega: float, warmup: int = 8,
 
     ``warmup`` periods from rest, then Newton's method on P(y) - y = 0, P the map
     over one period from the phase of the last warm-up period's smallest |f_J|
-    (mid-stick, so that the map is smooth there), its Jacobian by differences.
-    Returns (|X_1|, the relative fixed-point residual).
+    (mid-stick, so that the map is smooth there), its Jacobian by differences and
+    the step by least squares.  Returns (|X_1|, the relative fixed-point residual);
+    the caller checks the residual.
     """
     T = 2 * np.pi / omega
     y = np.zeros(3)
@@ -117,7 +120,7 @@ def steady_first_harmonic(osc: Oscillator, omega: float, warmup: int = 8,
 
     scale = np.array([max(abs(y[0]), 1e-3), max(abs(y[1]), 1e-3), osc.fs])
     res = np.inf
-    for _ in range(12):
+    for _ in range(20):
         r = P(y) - y
         res = float(np.max(np.abs(r) / scale))
         if res < tol:
@@ -128,7 +131,9 @@ def steady_first_harmonic(osc: Oscillator, omega: float, warmup: int = 8,
             yp = y.copy()
             yp[k] += h
             Jm[:, k] = (P(yp) - yp - r) / h
-        y = y - np.linalg.solve(Jm, r)
+        # least squares: where the slider sticks throughout, its offset is free (a
+        # family of periodic solutions), and J has a null direction
+        y = y - np.linalg.lstsq(Jm, r, rcond=1e-10)[0]
     _, pieces = _one_period(osc, omega, t_s, y)
     n = 1024
     tt = t_s + np.arange(n) * T / n
