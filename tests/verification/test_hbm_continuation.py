@@ -141,6 +141,18 @@ def test_max_step_caps_the_steps():
     assert br.omega.size >= 2 / 0.01
 
 
+@pytest.mark.parametrize("band", [(1.1, 1.25), (0.8, 1.2), (1.3, 0.7), (0.9, 1.0 + 1e-9)])
+def test_the_branch_ends_once_at_the_end_of_the_band(band):
+    """The last point is solved at the band's end, once, whatever the round-off of
+    omega / |band| x |band| (a repeated end point once filled max_points)."""
+    s = System(np.eye(1), np.eye(1), C=0.05 * np.eye(1))
+    br = hbm_frf(s, np.array([1.0]), omega_range=band, harmonics=1, max_points=400)
+    assert br.omega[-1] == pytest.approx(band[1], rel=1e-12)
+    assert np.sum(np.isclose(br.omega, band[1], rtol=1e-9)) == 1
+    assert br.omega.size < 200
+    assert np.all(np.diff(br.omega) * np.sign(band[1] - band[0]) > 0)
+
+
 def test_bad_step_options_are_refused():
     s = system()
     for kw, name in (({"max_step": 0.0}, "max_step"), ({"points_per_peak": 1}, "points_per_peak"),

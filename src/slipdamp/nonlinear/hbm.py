@@ -380,11 +380,12 @@ def hbm_frf(system: System, force, omega_range, harmonics=3, n_time: int | None 
     if progress is not None:
         progress(w0, 1)
     ds = control.first_step
-    while len(pts) < max_points:
+    at_end = False
+    while len(pts) < max_points and not at_end:
         p = pts[-1]
         w = p.z[N] * w_scale
-        if len(pts) > 1 and ((w - w0) * direction < 0 or (w - w1) * direction >= 0):
-            break  # at the end, or turned back past the start
+        if len(pts) > 1 and (w - w0) * direction < 0:
+            break  # turned back past the start
         refused = (None, None)  # (turning, step) of the last refused try from p
         while True:
             z_pred = p.z + ds * p.t
@@ -428,6 +429,7 @@ def hbm_frf(system: System, force, omega_range, harmonics=3, n_time: int | None 
             z_end, ok = at_frequency(w1, y0)
             if ok:
                 new[-1] = point(z_end, residual(z_end)[1], last.t)
+            at_end = True
         for q in new:
             q.stable = stable_at(q)
             pts.append(q)
