@@ -8,11 +8,12 @@ the harmonics X of the periodic response satisfy
 (S the dynamic stiffness, harmonics.py; F_nl by AFT, aft.py).  The branch is
 followed in z = (X / x_ref, omega / |omega_1 - omega_0|) by pseudo-arc-length
 continuation: tangent predictor, corrector on R = 0 and t . (z - z_pred) = 0,
-each step accepted, refused or resized by its predictor-corrector distance,
-the turning of the tangent and the chord error of the tracked amplitude
-(continuation.py).  The tangent keeps the sign of det [dR; t^T] along the
-branch, and folds are the points where the frequency turns back; the branch
-ends past omega_1, or where it turns back past omega_0; each point's
+each step solved again at its middle and accepted, refused or resized by its
+predictor-corrector distance, the turning of the tangent and the chord
+errors of the tracked amplitude (continuation.py).  The tangent keeps the
+sign of det [dR; t^T] along the branch, and folds are the points where the
+frequency turns back; the branch ends with a point solved at omega_1, or
+where it turns back past omega_0; each point's
 stability is Hill's method (stability.py).  x_ref is the largest linear
 (stuck) response over the range, so that the scaled branch has unit size.
 
@@ -20,10 +21,10 @@ After the continuation, each local maximum of the tracked amplitude
 A = |X_1| of one coordinate (dA/ds changes sign from + to - between two
 points) is located by Brent's method on dA/ds along the branch, each solve
 on the arc-length hyperplane of the point before it, to
-:data:`PEAK_TOLERANCE` in frequency, and inserted into the branch; so is
-each phase resonance (X_1^c = 0 with X_1^s > 0, the response lagging the
-force by 90 degrees, crossed with the phase lag growing with frequency),
-which is reported but not inserted.
+:data:`PEAK_TOLERANCE` in frequency, and inserted into the branch.  Each
+phase resonance (X_1^c = 0 with X_1^s > 0, the response lagging the force by
+90 degrees, crossed with the phase lag growing with frequency) is located
+the same way and reported, not inserted.
 """
 
 from __future__ import annotations
