@@ -904,8 +904,12 @@ def test_static_equilibrium_of_preloaded_elements():
 
 def test_hbm_follows_a_sharp_resonance_to_the_end():
     s = System(np.eye(1), np.eye(1), C=0.04 * np.eye(1)).add(UnilateralSpring([1.0], 4.0, 0.5))
-    br = hbm_frf(s, np.array([0.05]), omega_range=(0.5, 2.0), harmonics=7, max_points=150)
-    assert br.omega.min() > 0.0 and br.omega[-1] >= 2.0
+    # the default step control resolves the AFT's kinks along the sharp top (small
+    # fold pairs): measured 152 points to the end; the limit is what a creeping step
+    # (the corners' constant turning) would exceed
+    br = hbm_frf(s, np.array([0.05]), omega_range=(0.5, 2.0), harmonics=7, max_points=300)
+    assert br.omega.min() > 0.0 and br.omega[-1] == pytest.approx(2.0)
+    assert br.omega.size < 250
 
 
 def test_sparse_hill_path_agrees_with_the_dense_one(monkeypatch):
@@ -915,9 +919,10 @@ def test_sparse_hill_path_agrees_with_the_dense_one(monkeypatch):
     from slipdamp.nonlinear import hbm as hbm_module
 
     s = System(np.eye(1), np.eye(1), C=0.1 * np.eye(1)).add(UnilateralSpring([1.0], 4.0, 0.5))
-    dense = hbm_frf(s, np.array([0.1]), omega_range=(0.6, 2.0), harmonics=7)
+    # a coarse branch (4 points per peak) is enough: both paths see the same points
+    dense = hbm_frf(s, np.array([0.1]), omega_range=(0.6, 2.0), harmonics=7, points_per_peak=4)
     monkeypatch.setattr(hbm_module, "HILL_DENSE_MAX", 0)
-    sparse = hbm_frf(s, np.array([0.1]), omega_range=(0.6, 2.0), harmonics=7)
+    sparse = hbm_frf(s, np.array([0.1]), omega_range=(0.6, 2.0), harmonics=7, points_per_peak=4)
     assert (~dense.stable).sum() >= 3  # the branch does fold and has an unstable part
     np.testing.assert_array_equal(sparse.omega, dense.omega)
     np.testing.assert_array_equal(sparse.stable, dense.stable)
