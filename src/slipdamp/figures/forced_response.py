@@ -28,7 +28,7 @@ from .style import SMALL, WIDTH_IN, save_figure, style
 
 #: the overlaid sweep FRF
 SWEEP_STYLE = {"color": "0.55", "lw": 0.7}
-#: the linear references, by their order in ``references``
+#: the linear references, by their order in ``references`` (repeated past the third)
 REFERENCE_STYLES = ({"color": "k", "lw": 0.8, "ls": (0, (5, 3))},
                     {"color": "k", "lw": 0.8, "ls": (0, (1, 2))},
                     {"color": "0.4", "lw": 0.8, "ls": "-."})
@@ -114,8 +114,8 @@ def plot_forced_response(
             for fp, rp, ok in peaks[k]:
                 ax.plot([fp], [rp], "^", ms=6, color=color, mfc=color if ok else "white",
                         zorder=5)
-        for (label, (fr, rr)), st in zip((references or {}).items(), REFERENCE_STYLES,
-                                         strict=False):
+        for i, (label, (fr, rr)) in enumerate((references or {}).items()):
+            st = REFERENCE_STYLES[i % len(REFERENCE_STYLES)]
             fr, rr = np.asarray(fr, dtype=float), np.asarray(rr, dtype=float)
             m = (fr >= lo) & (fr <= hi) if lo is not None else slice(None)
             ax.plot(fr[m], rr[m], **st, zorder=4, label=label)
