@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from slipdamp.nonlinear import Harmonics, Jenkins, System, epmc
+from slipdamp.nonlinear.continuation import StepControl
 from slipdamp.nonlinear.truncation import (
     TOLERANCE,
     Rung,
@@ -111,6 +112,20 @@ def test_next_set_and_even_ratio():
     assert even_ratio(Harmonics.of([1, 3]), np.ones((4, 2)), M) == 0.0
 
 
+@pytest.mark.xfail(strict=True, raises=RuntimeError,
+                   reason="the adaptive continuation stalls near 1.1431 rad/s at harmonics "
+                   "(0, 1, 3, 5, 7): from a point on the Jenkins element's stick-slip kink "
+                   "every short step's Newton stagnates at a residual of 3e-5")
+def test_adaptive_continuation_passes_the_kink_of_the_two_dof_system():
+    from slipdamp.nonlinear import hbm_frf
+
+    s = two_dof()
+    s.C = 0.01 * np.eye(2)
+    br = hbm_frf(s, np.array([0.02, 0.0]), (0.9, 1.3), harmonics=Harmonics((0, 1, 3, 5, 7), 112),
+                 stability=False)
+    assert br.omega.max() >= 1.3 - 1e-9
+
+
 def test_frf_choice_converges_the_peak_amplitude():
     """The 2-DOF system forced at mass 1 over its first resonance, viscously damped: the
     chosen branch's peak amplitude within the tolerance of harmonics 0..15 (N = 512).
@@ -123,8 +138,9 @@ def test_frf_choice_converges_the_peak_amplitude():
     force = np.array([0.02, 0.0])
     band = (0.9, 1.3)
 
-    def frf(H):
-        return hbm_frf(s, force, band, harmonics=H, stability=False)
+    def frf(H):  # the ladder on its own: the fixed-step continuation (see the xfail below)
+        return hbm_frf(s, force, band, harmonics=H, stability=False,
+                       step_control=StepControl.fixed())
 
     choice, br = choose_frf_harmonics(frf, 0, s.M, h_max=11)
     ref = hbm_frf(s, force, band, harmonics=Harmonics.of(15, 512), stability=False)

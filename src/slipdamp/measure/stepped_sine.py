@@ -80,14 +80,14 @@ def sdof_fit(frequency_hz: np.ndarray, receptance: np.ndarray) -> SdofFit:
     return SdofFit(omega, float(beta / (2 * omega)), A, float(abs(A) / abs(beta * omega)))
 
 
-class PhaseResonance(NamedTuple):
+class ResonancePoint(NamedTuple):
     """Where the response lags the force by 90 degrees."""
 
     omega: float  #: rad/s
     amplitude: float  #: |X / F| there (m/N)
 
 
-def phase_resonance(frequency_hz: np.ndarray, receptance: np.ndarray) -> PhaseResonance:
+def phase_resonance(frequency_hz: np.ndarray, receptance: np.ndarray) -> ResonancePoint:
     """The line pair where Re H changes sign with Im H < 0 (displacement lagging), nearest
     the peak of |H|; omega and |H| interpolated linearly between the two lines."""
     f = np.asarray(frequency_hz, float)
@@ -102,7 +102,7 @@ def phase_resonance(frequency_hz: np.ndarray, receptance: np.ndarray) -> PhaseRe
     s = re[k] / (re[k] - re[k + 1])
     omega = 2 * np.pi * (f[k] + s * (f[k + 1] - f[k]))
     mag = np.abs(H[k]) + s * (np.abs(H[k + 1]) - np.abs(H[k]))
-    return PhaseResonance(float(omega), float(mag))
+    return ResonancePoint(float(omega), float(mag))
 
 
 def identify_stepped_sine(frfs: list[FRF], mode: str | None = None,
