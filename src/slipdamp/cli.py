@@ -698,8 +698,8 @@ def _parse_reproduce(sub) -> None:
         help="reduced (default, docs/reduced.md) or explicit (reference runs)",
     )
     p.add_argument("--no-robustness", action="store_true",
-                   help="skip the findings' verdicts across the contact band (about 4 min "
-                        "with --quick)")
+                   help="skip the findings' verdicts across the contact band (the cases "
+                        "run again at the band's ends)")
     _add_workers(p)
     p.set_defaults(func=cmd_reproduce)
 
