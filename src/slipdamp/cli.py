@@ -581,6 +581,7 @@ def _band(text: str | None) -> tuple[float, float] | None:
 
 
 def cmd_identify(args) -> int:
+    """``slipdamp identify ring-down|stepped-sine``: a measured backbone to DIR."""
     from .jobs.identify import (
         format_backbone,
         ring_down_backbone,
@@ -615,6 +616,7 @@ def cmd_identify(args) -> int:
 
 
 def cmd_compare(args) -> int:
+    """``slipdamp compare``: backbones overlaid, their differences to the first."""
     from .jobs.identify import compare_backbones, load_backbone
 
     for f in args.files:  # every input read before anything is written
@@ -724,6 +726,7 @@ SUBCOMMANDS = (
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``slipdamp`` and its subcommands (:data:`SUBCOMMANDS`)."""
     ap = _Parser(
         prog="slipdamp",
         description="Friction-induced modal dissipation in debonded layered beams.",
@@ -748,6 +751,8 @@ def _exit_now(status: int) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run one command line; returns the exit status (0 success, 2 invalid input, 1 a
+    job that failed while running)."""
     try:
         args = build_parser().parse_args(argv)
     except SystemExit as exc:  # argparse: --help, --version, or its one-line usage error
