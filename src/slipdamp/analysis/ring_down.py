@@ -120,10 +120,8 @@ class WindowFits(NamedTuple):
     envelope: np.ndarray  #: mean envelope (units of the signal)
     omega: np.ndarray  #: d theta / dt (rad/s)
     log_rate: np.ndarray  #: d ln A / dt (1/s)
-    omega_rate: np.ndarray  #: d omega / dt (rad/s^2), from a quadratic fit of the phase
     omega_se: np.ndarray  #: standard error of omega (rad/s), residuals only
     log_rate_se: np.ndarray  #: standard error of d ln A / dt (1/s), residuals only
-    log_residual: np.ndarray  #: rms of the log envelope about its line (-)
 
 
 def _slope_variance(r: np.ndarray, sxx: float, dof: int, lag: int) -> float:
@@ -143,28 +141,25 @@ def _slope_variance(r: np.ndarray, sxx: float, dof: int, lag: int) -> float:
 
 def window_fits(t: np.ndarray, env: np.ndarray, theta: np.ndarray,
                 starts: np.ndarray, width, correlation_lag: int = 0) -> WindowFits:
-    """Fit theta = theta_0 + omega tau + omega' tau^2 / 2 and ln A = c + s tau over each
-    window [a, a + width) (tau from the window's centre; ``width`` in samples, one for
-    all windows or one per window): omega, s and their standard errors from the
-    residuals, as if independent (``correlation_lag`` 0) or correlated over
-    ``correlation_lag`` samples (Newey-West)."""
+    """Fit theta = theta_0 + omega tau and ln A = c + s tau over each window [a, a + width)
+    (tau from the window's centre; ``width`` in samples, one for all windows or one per
+    window): omega, s and their standard errors from the residuals, as if independent
+    (``correlation_lag`` 0) or correlated over ``correlation_lag`` samples (Newey-West)."""
     widths = np.broadcast_to(np.asarray(width, int), np.shape(starts))
-    out = np.empty((len(starts), 8))
+    out = np.empty((len(starts), 6))
     for i, (a, m) in enumerate(zip(starts, widths, strict=True)):
         seg = slice(a, a + m)
         tt = t[seg] - t[seg].mean()
         n = tt.size
         sxx = float(tt @ tt)
-        w = np.polyfit(tt, theta[seg], 1)[0]
+        w, th0 = np.polyfit(tt, theta[seg], 1)
         lg = np.log(env[seg])
         rate, c0 = np.polyfit(tt, lg, 1)
-        quad = np.polyfit(tt, theta[seg], 2)
-        r_th = theta[seg] - np.polyval(quad, tt)
+        r_th = theta[seg] - (th0 + w * tt)
         r_lg = lg - (c0 + rate * tt)
-        out[i] = (t[seg].mean(), env[seg].mean(), w, rate, 2 * quad[0],
-                  np.sqrt(_slope_variance(r_th, sxx, n - 3, correlation_lag)),
-                  np.sqrt(_slope_variance(r_lg, sxx, n - 2, correlation_lag)),
-                  np.sqrt(np.mean(r_lg**2)))
+        out[i] = (t[seg].mean(), env[seg].mean(), w, rate,
+                  np.sqrt(_slope_variance(r_th, sxx, n - 2, correlation_lag)),
+                  np.sqrt(_slope_variance(r_lg, sxx, n - 2, correlation_lag)))
     return WindowFits(*out.T)
 
 
