@@ -141,6 +141,8 @@ def test_bad_input_one_line_exit_2_nothing_written(tmp_path, capsys):
                                       x=np.cos(2 * np.pi * F0 * t)))], "flat.csv"),
         (["stepped-sine", str(_frf_csv(tmp_path / "a.csv", 0.01, 1.0)),
           str(_frf_csv(tmp_path / "b.csv", 0.01, 2.0)), "--force-n", "1,2,3"], "--force-n"),
+        (["stepped-sine", str(tmp_path / "a.csv"), str(tmp_path / "b.csv"), "--force-n",
+          "1,-2"], "--force-n"),
         (["stepped-sine", str(_frf_csv(tmp_path / "c.csv", 0.01, 1.0, f=np.linspace(50, 60, 50))),
           str(_frf_csv(tmp_path / "e.csv", 0.01, 2.0, f=np.linspace(50, 60, 50))),
           "--force-n", "1,2"], "c.csv"),

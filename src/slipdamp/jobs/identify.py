@@ -64,6 +64,8 @@ def stepped_sine_backbone(paths: list[str | Path], force_n: list[float] | None,
             got = got[:1]
         frfs += got
     if force_n is not None:
+        if not all(np.isfinite(F) and F > 0 for F in force_n):
+            raise InputError("--force-n", f"force levels must be positive, got {force_n}")
         if len(force_n) != len(frfs):
             raise InputError("--force-n", f"{len(force_n)} levels for {len(frfs)} FRFs")
         frfs = [FRF(f.frequency_hz, f.values, f.quantity, f.name, f.source, f.sensor_mm,
