@@ -85,9 +85,9 @@ def test_a_simulated_free_decay_exported_to_uff_reads_back_as_the_runs_ring_down
 
 
 def test_stepped_sine_and_compare(tmp_path, capsys):
-    files = [str(_frf_csv(tmp_path / f"l{i}.csv", 0.01, F)) for i, F in enumerate((0.5, 2.0))]
+    files = [str(_frf_csv(tmp_path / f"l{i}.csv", 0.01, F)) for i, F in enumerate((0.05, 0.2))]
     out = tmp_path / "ss"
-    assert main(["identify", "stepped-sine", *files, "--force-n", "0.5,2", "--mode", "B1",
+    assert main(["identify", "stepped-sine", *files, "--force-n", "0.05,0.2", "--mode", "B1",
                  "--out", str(out)]) == 0
     b = json.loads((out / "backbone.json").read_text())
     np.testing.assert_allclose(b["damping_ratio"], 0.01, rtol=1e-3)  # linear: constant
@@ -95,7 +95,7 @@ def test_stepped_sine_and_compare(tmp_path, capsys):
     # amplitude at phase resonance: A F / (2 zeta w^2)
     w = 2 * math.pi * F0
     np.testing.assert_allclose(b["amplitude_mm"], [1e3 * 2.0 * F / (2 * 0.01 * w**2)
-                                                   for F in (0.5, 2.0)], rtol=1e-3)
+                                                   for F in (0.05, 0.2)], rtol=1e-3)
     rd = tmp_path / "rd"
     assert main(["identify", "ring-down", str(_decay_csv(tmp_path / "d.csv")), "--out",
                  str(rd)]) == 0
@@ -105,7 +105,10 @@ def test_stepped_sine_and_compare(tmp_path, capsys):
     c = json.loads((cmp / "compare.json").read_text())
     same, other = c["differences"]
     assert same["max_abs_frequency_difference"] == 0 and same["max_abs_damping_difference"] == 0
-    assert other.get("overlap") is False or "amplitude_mm" in other
+    # two identifications of one linear mode (zeta 1 %, oscillating at 40 Hz in both files)
+    # where their amplitudes meet (0.08 to 0.3 mm)
+    assert other["max_abs_frequency_difference"] < 1e-4
+    assert other["max_abs_damping_difference"] < 0.005  # measured 1.0e-3
     assert (cmp / "compare.png").is_file()
     capsys.readouterr()
 

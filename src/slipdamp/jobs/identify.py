@@ -60,8 +60,9 @@ def stepped_sine_backbone(paths: list[str | Path], force_n: list[float] | None,
         got = [c for c in items if isinstance(c, FRF)]
         if not got:
             raise InputError(str(p), "holds no FRF")
-        if force_n is not None and len(paths) > 1:
-            got = got[:1]
+        if force_n is not None and len(paths) > 1 and len(got) > 1:
+            raise InputError(str(p), f"holds {len(got)} FRFs: with one file per level, "
+                             "each file holds one")
         frfs += got
     if force_n is not None:
         if not all(np.isfinite(F) and F > 0 for F in force_n):
